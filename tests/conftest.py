@@ -1,0 +1,44 @@
+"""Shared fixtures: scenario builders and short runs, each in a temporary output folder."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "scenarios" / "paper"
+EXAMPLES = ROOT / "scenarios" / "examples"
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+@pytest.fixture
+def write_scenario(tmp_path: Path):
+    """Write a scenario mapping (extending the article preset unless told otherwise) and return its path."""
+
+    def _write(data: dict, name: str = "case.yaml", extends_article: bool = True) -> Path:
+        body = dict(data)
+        if extends_article:
+            body = {"extends": str(ROOT / "configs" / "article.yaml"), **body}
+        body.setdefault("name", Path(name).stem)
+        path = tmp_path / name
+        path.write_text(yaml.safe_dump(body, sort_keys=False))
+        return path
+
+    return _write
+
+
+@pytest.fixture
+def run_cli(tmp_path: Path):
+    """Run `python -m tvblf_cli ARGS` in a subprocess (real exit codes, real stdout/stderr)."""
+    import subprocess
+
+    def _run(*args: str, cwd: Path | None = None, timeout: float = 240) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "tvblf_cli", *map(str, args)], capture_output=True, text=True,
+                              cwd=cwd or tmp_path, timeout=timeout)
+
+    return _run

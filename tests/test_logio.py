@@ -1,0 +1,101 @@
+"""Run logs: atomic writes, faithful reads, clear refusals."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from tvblf_cli.errors import LogFormatError
+from tvblf_cli.logio import LogWriter, read_log, temporary_path
+from tvblf_cli.scenario import load_scenario
+from tvblf_cli.simulate import run
+
+
+@pytest.fixture(scope="module")
+def small_log(tmp_path_factory):
+    from tests.conftest import PAPER
+
+    out = tmp_path_factory.mktemp("small")
+    return run(load_scenario(PAPER / "fig1_tracking.yaml", ["duration=0.2"]), out).path
+
+
+def test_writer_streams_blocks_and_renames_at_the_end(tmp_path):
+    final = tmp_path / "x.h5"
+    w = LogWriter(final, [("time", 0, "s"), ("a/b", 2, "m")], chunk_rows=4)
+    for k in range(3):
+        block = np.arange(15, dtype=float).reshape(5, 3) + 100 * k
+        w.append(block)
+        assert not final.exists() and temporary_path(final).exists()
+    w.set_attrs({"schema_version": 1})
+    w.finish()
+    assert final.exists() and not temporary_path(final).exists()
+    with h5py.File(final) as f:
+        expected = np.vstack([np.arange(15, dtype=float).reshape(5, 3) + 100 * k for k in range(3)])
+        np.testing.assert_array_equal(f["time"][()], expected[:, 0])
+        np.testing.assert_array_equal(f["a/b"][()], expected[:, 1:])
+        assert f["a/b"].attrs["units"] == "m"
+
+
+def test_abort_leaves_the_previous_file_untouched(tmp_path):
+    final = tmp_path / "x.h5"
+    final.write_bytes(b"previous")
+    w = LogWriter(final, [("time", 0, "s")])
+    w.append(np.zeros((3, 1)))
+    w.abort()
+    assert final.read_bytes() == b"previous"
+    assert not temporary_path(final).exists()
+
+
+def test_read_roundtrip(small_log):
+    log = read_log(small_log)
+    assert log.status == "completed" and len(log.time) == 200
+    assert log.dataset_attrs["control/tau"]["units"] == "N m"
+
+
+def test_refuses_missing_file(tmp_path):
+    with pytest.raises(LogFormatError, match="no such file"):
+        read_log(tmp_path / "nope.h5")
+
+
+def test_refuses_non_hdf5(tmp_path):
+    p = tmp_path / "text.h5"
+    p.write_text("hello")
+    with pytest.raises(LogFormatError, match="not an HDF5 file"):
+        read_log(p)
+
+
+def test_refuses_foreign_hdf5(tmp_path):
+    p = tmp_path / "foreign.h5"
+    with h5py.File(p, "w") as f:
+        f["x"] = np.zeros(3)
+    with pytest.raises(LogFormatError, match="not a tvblf run log"):
+        read_log(p)
+
+
+def test_refuses_other_schema_version(tmp_path, small_log):
+    p = tmp_path / "v9.h5"
+    p.write_bytes(Path(small_log).read_bytes())
+    with h5py.File(p, "a") as f:
+        f.attrs["schema_version"] = 9
+    with pytest.raises(LogFormatError, match="schema_version 9"):
+        read_log(p)
+
+
+def test_refuses_truncated_file(tmp_path, small_log):
+    p = tmp_path / "trunc.h5"
+    data = Path(small_log).read_bytes()
+    p.write_bytes(data[: len(data) // 2])
+    with pytest.raises(LogFormatError):
+        read_log(p)
+
+
+def test_refuses_missing_dataset(tmp_path, small_log):
+    p = tmp_path / "missing.h5"
+    p.write_bytes(Path(small_log).read_bytes())
+    with h5py.File(p, "a") as f:
+        del f["control/tau"]
+    with pytest.raises(LogFormatError, match="control/tau"):
+        read_log(p)

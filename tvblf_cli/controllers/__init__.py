@@ -1,0 +1,38 @@
+"""Control laws. Each law lives in its own module; :data:`REGISTRY` is the one table naming them.
+
+Adding a law: write ``controllers/<kind>.py`` with a ``Config`` model (``kind: Literal["<kind>"]``), a ``pack``
+function and a compiled ``compute``; add it to REGISTRY here and one branch to ``controllers/dispatch.py``.
+The contract test in tests/controllers/test_contract.py then runs it automatically.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from pydantic import BaseModel
+
+from tvblf_cli.controllers import tvblf_nn
+from tvblf_cli.controllers.base import PackedController
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    config: type[BaseModel]
+    pack: Callable[..., PackedController]
+    kind_id: int
+    summary: str
+
+
+REGISTRY: dict[str, ControllerEntry] = {
+    "tvblf_nn": ControllerEntry(
+        tvblf_nn.TvblfNnConfig, tvblf_nn.pack, tvblf_nn.KIND_ID,
+        "the article's TVBLF neural-network adaptive law (corrected, see docs/paper.md)",
+    ),
+}
+
+
+def pack_controller(config: BaseModel, **context: object) -> PackedController:
+    """Pack a validated controller config for the compiled loop."""
+    entry = REGISTRY[config.kind]  # type: ignore[attr-defined]
+    return entry.pack(config, **context)

@@ -1,0 +1,38 @@
+"""Errors a user can cause, each mapped by the CLI to one line and an exit code.
+
+Internal bugs are not TvblfErrors: they keep their traceback (exit 1).
+"""
+
+from __future__ import annotations
+
+
+class TvblfError(Exception):
+    """Base class of every user-facing error. The message is a single line, printed as is."""
+
+    exit_code = 2
+
+
+class ScenarioError(TvblfError):
+    """A scenario file, preset or override is missing, unreadable or invalid."""
+
+
+class LogFormatError(TvblfError):
+    """A file given as a run log is missing, unreadable, not a tvblf log or of another schema version."""
+
+
+class OutputError(TvblfError):
+    """The output location cannot be written."""
+
+
+class SimulationDiverged(TvblfError):
+    """The closed loop left the physically meaningful region; the log up to that point was kept."""
+
+    exit_code = 3
+
+
+class Interrupted(TvblfError):
+    """The run was stopped by a signal; the log up to that point was kept."""
+
+    def __init__(self, message: str, signum: int) -> None:
+        super().__init__(message)
+        self.exit_code = 128 + signum

@@ -1,0 +1,213 @@
+"""Run logs in HDF5: streamed while a run goes, atomically renamed when it ends, read back with checks.
+
+Layout (docs/log-format.md): root attributes with the schema version and provenance; one dataset per logged
+quantity, time-major, shape (T,) for ``time`` and (T, n) for the rest, each with a ``units`` attribute.
+
+Writing goes to a hidden temporary file next to the target and is renamed over it only when complete, so an
+interrupted or killed run never leaves a partial file under the final name and never damages a previous log there.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from tvblf_cli import SCHEMA_VERSION
+from tvblf_cli.errors import LogFormatError, OutputError
+
+REQUIRED_DATASETS = (
+    "time", "state/q", "state/dq", "state/ddq", "reference/q", "reference/dq", "reference/ddq",
+    "envelope/lower", "envelope/upper", "control/tau", "control/tau_cmd", "estimate/n_hat", "estimate/n_true",
+    "disturbance/tau_ext",
+)
+REQUIRED_ATTRS = ("schema_version", "scenario_name", "scenario_yaml", "status", "controller")
+STATUSES = ("completed", "diverged", "interrupted")
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def temporary_path(final: Path) -> Path:
+    return final.with_name(f".{final.name}.tmp-{os.getpid()}")
+
+
+def check_writable(folder: Path) -> None:
+    """Create ``folder`` if needed and prove a file can be written there, before any simulation starts."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".tvblf-write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise OutputError(f"{folder}: output folder is not writable ({exc.strerror or exc})") from None
+
+
+class LogWriter:
+    """Streams time-major blocks into a temporary HDF5 file; :meth:`finish` renames it to its final path."""
+
+    def __init__(self, final_path: Path, columns: list[tuple[str, int, str]], chunk_rows: int = 4096) -> None:
+        import h5py
+
+        self.final_path = final_path
+        self.tmp_path = temporary_path(final_path)
+        self._file = h5py.File(self.tmp_path, "w")
+        self._columns = columns
+        self._datasets = []
+        self.rows = 0
+        for name, width, units in columns:
+            shape = (0,) if width == 0 else (0, width)
+            maxshape = (None,) if width == 0 else (None, width)
+            chunks = (chunk_rows,) if width == 0 else (chunk_rows, width)
+            ds = self._file.create_dataset(name, shape=shape, maxshape=maxshape, chunks=chunks, dtype="f8")
+            ds.attrs["units"] = units
+            self._datasets.append(ds)
+
+    @property
+    def file(self) -> Any:
+        return self._file
+
+    def append(self, block: np.ndarray) -> None:
+        """Append rows of a (rows, total width) block; columns are taken in the order given at construction."""
+        rows = block.shape[0]
+        if rows == 0:
+            return
+        col = 0
+        end = self.rows + rows
+        for ds, (_, width, _) in zip(self._datasets, self._columns):
+            span = max(width, 1)
+            ds.resize(end, axis=0)
+            if width == 0:
+                ds[self.rows:end] = block[:, col]
+            else:
+                ds[self.rows:end, :] = block[:, col:col + span]
+            col += span
+        self.rows = end
+
+    def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
+        target = self._file[where] if where != "/" else self._file
+        for key, value in attrs.items():
+            target.attrs[key] = _attr_value(value)
+
+    def finish(self) -> Path:
+        self._file.flush()
+        self._file.close()
+        os.replace(self.tmp_path, self.final_path)
+        return self.final_path
+
+    def abort(self) -> None:
+        try:
+            self._file.close()
+        finally:
+            self.tmp_path.unlink(missing_ok=True)
+
+
+def _attr_value(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, (dict, list, tuple)) and not (
+        isinstance(value, (list, tuple)) and value and all(isinstance(v, (int, float)) for v in value)
+    ):
+        return json.dumps(value)
+    return value
+
+
+@dataclass
+class RunLog:
+    """A log read into memory: attributes and datasets by their HDF5 path."""
+
+    path: Path
+    attrs: dict[str, Any]
+    data: dict[str, np.ndarray]
+    dataset_attrs: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.data["time"]
+
+    @property
+    def status(self) -> str:
+        return str(self.attrs.get("status", ""))
+
+    @property
+    def name(self) -> str:
+        return str(self.attrs.get("scenario_name", self.path.stem))
+
+    @property
+    def controller(self) -> str:
+        return str(self.attrs.get("controller", ""))
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.data[key]
+
+
+def read_log(path: str | Path, datasets: Iterable[str] | None = None) -> RunLog:
+    """Read a tvblf log, checking that it is one and of this schema version.
+
+    Raises:
+        LogFormatError: missing, unreadable, not HDF5, not a tvblf log, another schema version, or missing data.
+    """
+    import h5py
+
+    path = Path(path)
+    where = str(path)
+    if not path.exists():
+        raise LogFormatError(f"{where}: no such file")
+    if path.is_dir():
+        raise LogFormatError(f"{where}: is a directory, expected a .h5 run log")
+    with open(path, "rb") as fh:
+        head = fh.read(8)
+    if head != _HDF5_SIGNATURE:
+        raise LogFormatError(f"{where}: not an HDF5 file (expected a tvblf run log written by 'tvblf run')")
+    try:
+        fh5 = h5py.File(path, "r")
+    except OSError as exc:
+        raise LogFormatError(f"{where}: unreadable HDF5 file (truncated or damaged?): {exc}") from None
+    with fh5:
+        attrs = {k: _decode(v) for k, v in fh5.attrs.items()}
+        if "schema_version" not in attrs or "scenario_yaml" not in attrs:
+            raise LogFormatError(f"{where}: HDF5 file but not a tvblf run log (no schema_version/scenario_yaml attributes)")
+        version = int(attrs["schema_version"])
+        if version != SCHEMA_VERSION:
+            raise LogFormatError(
+                f"{where}: schema_version {version} is not supported (this tvblf reads version {SCHEMA_VERSION})"
+            )
+        for key in REQUIRED_ATTRS:
+            if key not in attrs:
+                raise LogFormatError(f"{where}: attribute {key!r} is missing")
+        wanted = list(datasets) if datasets is not None else _all_datasets(fh5)
+        for name in REQUIRED_DATASETS:
+            if name not in fh5:
+                raise LogFormatError(f"{where}: dataset {name!r} is missing")
+        data: dict[str, np.ndarray] = {}
+        ds_attrs: dict[str, dict[str, Any]] = {}
+        for name in wanted:
+            if name not in fh5:
+                raise LogFormatError(f"{where}: dataset {name!r} is missing")
+            try:
+                data[name] = fh5[name][()]
+            except (OSError, KeyError) as exc:
+                raise LogFormatError(f"{where}: dataset {name!r} is unreadable (truncated?): {exc}") from None
+            ds_attrs[name] = {k: _decode(v) for k, v in fh5[name].attrs.items()}
+    lengths = {name: len(arr) for name, arr in data.items()}
+    if len(set(lengths.values())) > 1:
+        raise LogFormatError(f"{where}: datasets have different lengths {lengths}")
+    return RunLog(path, attrs, data, ds_attrs)
+
+
+def _all_datasets(fh5: Any) -> list[str]:
+    import h5py
+
+    names: list[str] = []
+    fh5.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    return names
+
+
+def _decode(value: Any) -> Any:
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

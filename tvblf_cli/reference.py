@@ -1,0 +1,62 @@
+"""Desired joint trajectories: pure functions of time with analytic derivatives up to the third.
+
+Each kind has a config model (``kind`` literal), a ``pack`` to a (rows, n) parameter array, and a branch of the
+compiled :func:`evaluate`. :func:`sample` evaluates any kind on an array of times, outside the loop.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from tvblf_cli.schema_types import JointVector, StrictModel, joint_array
+
+SINUSOID = 0
+
+
+class SinusoidSpec(StrictModel):
+    """q_d(t) = amplitude * sin(frequency * t + phase) + offset, per joint (the article: sin t on every joint)."""
+
+    kind: Literal["sinusoid"] = "sinusoid"
+    amplitude: JointVector = Field(default=1.0, description="Amplitude (rad)")
+    frequency: JointVector = Field(default=1.0, description="Angular frequency (rad/s)")
+    phase: JointVector = Field(default=0.0, description="Phase (rad)")
+    offset: JointVector = Field(default=0.0, description="Offset (rad)")
+
+
+TrajectorySpec = Annotated[Union[SinusoidSpec], Field(discriminator="kind")]
+
+
+def pack(spec: SinusoidSpec, n: int = 7) -> tuple[int, np.ndarray]:
+    """Return (kind code, parameter rows) for the compiled evaluator."""
+    P = np.vstack([joint_array(spec.amplitude, n), joint_array(spec.frequency, n),
+                   joint_array(spec.phase, n), joint_array(spec.offset, n)])
+    return SINUSOID, P
+
+
+@njit(cache=True)
+def evaluate(kind, P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
+    """Write q_d, dq_d, ddq_d and the third derivative at time t into the (n,) output arrays."""
+    n = q.shape[0]
+    for i in range(n):
+        amp = P[0, i]
+        w = P[1, i]
+        arg = w * t + P[2, i]
+        sn = np.sin(arg)
+        cs = np.cos(arg)
+        q[i] = amp * sn + P[3, i]
+        dq[i] = amp * w * cs
+        ddq[i] = -amp * w * w * sn
+        dddq[i] = -amp * w * w * w * cs
+
+
+def sample(spec: SinusoidSpec, times: np.ndarray, n: int = 7) -> tuple[np.ndarray, ...]:
+    """Evaluate the reference at each time: four arrays of shape (len(times), n)."""
+    kind, P = pack(spec, n)
+    out = tuple(np.zeros((len(times), n)) for _ in range(4))
+    for k, t in enumerate(times):
+        evaluate(kind, P, float(t), out[0][k], out[1][k], out[2][k], out[3][k])
+    return out

@@ -1,0 +1,294 @@
+"""Run one scenario: build the plant and the law once, drive the compiled loop chunk by chunk, stream the log.
+
+Between chunks (a few milliseconds of wall time each) the driver writes the rows just produced to disk, reports
+progress and honours SIGINT/SIGTERM, so memory stays bounded for any duration and an interrupted run keeps
+everything it simulated.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import platform
+import signal
+import subprocess
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from tvblf_cli import __version__, SCHEMA_VERSION, envelope, loop, mjc, reference
+from tvblf_cli.controllers import pack_controller
+from tvblf_cli.controllers.base import PackedController
+from tvblf_cli.errors import Interrupted, ScenarioError, SimulationDiverged
+from tvblf_cli.logio import LogWriter, check_writable
+from tvblf_cli.robot import JOINT_NAMES, build_mujoco, torque_limit_values
+from tvblf_cli.scenario import LoadedScenario, Scenario, dump_yaml
+
+CHUNK_STEPS = 4096
+"""Physics steps per call into compiled code (times log_every): a few ms of wall time between signal checks."""
+_CHECKED_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
+
+
+@dataclass
+class RunResult:
+    path: Path
+    status: str
+    reason: str
+    steps: int
+    wall_time_s: float
+    diverged_at: float | None = None
+
+
+@dataclass
+class Plant:
+    """Everything built once per run (numpy arrays and compiled-model handles; no pydantic below this point)."""
+
+    model: Any
+    data: Any
+    n: int
+    dt: float
+    ctrl_every: int
+    log_every: int
+    n_steps: int
+    ref_kind: int
+    ref_P: np.ndarray
+    env_kind: int
+    env_P: np.ndarray
+    controller: PackedController
+    tau_limit: np.ndarray
+    w_bar: np.ndarray
+    q_low: np.ndarray
+    q_high: np.ndarray
+    keep_alive: list[Any] = field(default_factory=list)
+
+
+def build_plant(scenario: Scenario) -> Plant:
+    """Compile the MuJoCo model, pack reference, envelope and law, and set the initial state."""
+    import mujoco
+
+    sim = scenario.simulation
+    model, data = build_mujoco(scenario.robot, sim)
+    n = model.nu
+    ref_kind, ref_P = reference.pack(scenario.trajectory, n)
+    env_kind, env_P = envelope.pack(scenario.envelope, n)
+    packed = pack_controller(scenario.controller, n=n, robot=scenario.robot, simulation=sim)
+    q0, dq0 = _initial_state(scenario, ref_kind, ref_P, n)
+    _check_envelope(scenario, q0, n)
+    data.qpos[:] = q0
+    data.qvel[:] = dq0
+    mujoco.mj_forward(model, data)
+    ranges = model.jnt_range[:n]
+    margin = sim.joint_range_margin
+    w_bar = packed.w_bar if packed.w_bar is not None else np.full(n, np.nan)
+    return Plant(
+        model=model, data=data, n=n, dt=sim.timestep, ctrl_every=sim.control_every, log_every=sim.log_every,
+        n_steps=scenario.n_steps, ref_kind=ref_kind, ref_P=ref_P, env_kind=env_kind, env_P=env_P,
+        controller=packed, tau_limit=torque_limit_values(scenario.robot.torque_limits), w_bar=w_bar,
+        q_low=ranges[:, 0] - margin, q_high=ranges[:, 1] + margin,
+    )
+
+
+def _initial_state(scenario: Scenario, ref_kind: int, ref_P: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    from tvblf_cli.schema_types import joint_array
+
+    out = [np.zeros(n) for _ in range(4)]
+    reference.evaluate(ref_kind, ref_P, 0.0, *out)
+    init = scenario.robot.initial
+    q0 = joint_array(init.q, n) if init.q is not None else out[0]
+    dq0 = joint_array(init.dq, n) if init.dq is not None else out[1]
+    return q0, dq0
+
+
+def _check_envelope(scenario: Scenario, q0: np.ndarray, n: int) -> None:
+    """The constraint must be feasible: k_a, k_b > 0 along the reference, and the initial state strictly inside."""
+    times = np.linspace(0.0, scenario.duration, min(20001, scenario.n_steps + 1))
+    qd, dqd, ddqd, _ = reference.sample(scenario.trajectory, times, n)
+    lower, upper, env = envelope.sample(scenario.envelope, qd, dqd, ddqd, times)
+    for label, block in (("k_a (reference minus lower edge)", env[:, 0, :]), ("k_b (upper edge minus reference)", env[:, 3, :])):
+        bad = np.argwhere(block <= 0.0)
+        if bad.size:
+            k, j = bad[0]
+            raise ScenarioError(
+                f"envelope: {label} is {block[k, j]:.4g} <= 0 for {JOINT_NAMES[j]} at t = {times[k]:.4g} s: "
+                "the reference leaves the envelope; widen it"
+            )
+    outside = np.flatnonzero((q0 <= lower[0]) | (q0 >= upper[0]))
+    if outside.size:
+        j = outside[0]
+        raise ScenarioError(
+            f"robot.initial.q: {JOINT_NAMES[j]} starts at {q0[j]:.4g} rad, outside the envelope "
+            f"({lower[0, j]:.4g}, {upper[0, j]:.4g}) at t = 0"
+        )
+
+
+def log_columns(plant: Plant) -> list[tuple[str, int, str]]:
+    n = plant.n
+    cols = [("time", 0, "s")]
+    cols += [(name, n, units) for name, units in loop.LOG_BLOCKS]
+    cols += [(f"controller/{name}", n, units)
+             for name, units in zip(plant.controller.aux_names, plant.controller.aux_units)]
+    return cols
+
+
+class _SignalFlag:
+    """Record SIGINT/SIGTERM while compiled code runs; the driver stops at the next chunk boundary."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> "_SignalFlag":
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.signum = signum
+
+    def __exit__(self, *exc: Any) -> None:
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], None] | None = None,
+             stop: _SignalFlag | None = None) -> tuple[str, str, int]:
+    """Run the loop to the end, a divergence or a signal. Returns (status, reason, steps done)."""
+    import mujoco
+
+    m, d, n = plant.model, plant.data, plant.n
+    fn = mjc.function_table()
+    warnings = d.warning.number
+    warn_idx = np.array([getattr(mujoco.mjtWarning, w).value for w in _CHECKED_WARNINGS], dtype=np.int64)
+    warn0 = warnings[warn_idx].copy()
+    c = plant.controller
+    S = c.state0.copy()
+    cmodel, cdata = (c.attrs.get("model"), c.attrs.get("data"))
+    cmp = cmodel._address if cmodel is not None else 0
+    cdp = cdata._address if cdata is not None else 0
+    work = np.zeros((loop.N_WORK_ROWS, n))
+    # No acceleration has been measured before the first step: the network's ddq input starts at the reference's.
+    scratch = [np.zeros(n) for _ in range(4)]
+    reference.evaluate(plant.ref_kind, plant.ref_P, 0.0, *scratch)
+    work[loop.W_DDQM] = scratch[2]
+    env = np.zeros((6, n))
+    aux = np.zeros((len(c.aux_names), n))
+    chunk = CHUNK_STEPS * plant.log_every
+    rows_per_chunk = -(-chunk // plant.log_every) + 1
+    buf = np.zeros((rows_per_chunk, loop.log_width(n, aux.shape[0])))
+    k = 0
+    status, reason = "completed", ""
+    while k < plant.n_steps:
+        k1 = min(plant.n_steps, k + chunk)
+        code, k_next, rows = loop.run_chunk(
+            fn, m._address, d._address, d.qpos, d.qvel, d.qacc, d.ctrl, warnings, warn_idx, warn0,
+            k, k1, plant.dt, plant.ctrl_every, plant.log_every,
+            plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
+            c.kind_id, c.params, c.matrix, c.iparams, S, cmp, cdp,
+            plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
+            work, env, aux, buf, 0,
+        )
+        writer.append(buf[:rows])
+        k = k_next
+        if progress is not None:
+            progress(k, plant.n_steps)
+        if code != loop.OK:
+            status = "diverged"
+            reason = f"{loop.STATUS_TEXT[code]} at t = {(k - 1) * plant.dt:.6g} s (step {k - 1})"
+            break
+        if stop is not None and stop.signum is not None:
+            status = "interrupted"
+            reason = f"{signal.Signals(stop.signum).name} at t = {k * plant.dt:.6g} s"
+            break
+    return status, reason, k
+
+
+def _git_sha() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
+                             text=True, timeout=2)
+        return out.stdout.strip() if out.returncode == 0 else ""
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def provenance(loaded: LoadedScenario) -> dict[str, Any]:
+    import h5py
+    import mujoco
+    import numba
+
+    try:
+        import pinocchio
+
+        pin_version = pinocchio.__version__
+    except ImportError:  # pragma: no cover - pin is a dependency
+        pin_version = ""
+    s = loaded.scenario
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "tvblf_version": __version__,
+        "scenario_name": s.name,
+        "scenario_yaml": dump_yaml(s),
+        "scenario_source": loaded.source_text,
+        "scenario_path": str(loaded.path),
+        "overrides": list(loaded.overrides),
+        "extends": list(loaded.extends_chain),
+        "controller": s.controller.kind,
+        "seed": s.seed,
+        "timestep": s.simulation.timestep,
+        "control_period": s.simulation.timestep * s.simulation.control_every,
+        "log_every": s.simulation.log_every,
+        "joint_names": list(JOINT_NAMES),
+        "mujoco_version": mujoco.__version__,
+        "pinocchio_version": pin_version,
+        "numpy_version": np.__version__,
+        "numba_version": numba.__version__,
+        "h5py_version": h5py.__version__,
+        "python_version": platform.python_version(),
+        "platform": platform.platform(),
+        "git_sha": _git_sha(),
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
+        progress: Callable[[int, int], None] | None = None) -> RunResult:
+    """Simulate a loaded scenario into ``out_dir/<name>.h5``.
+
+    Raises:
+        ScenarioError/OutputError: before anything is simulated or written.
+        SimulationDiverged: after the log (status 'diverged') has been written.
+        Interrupted: after the log (status 'interrupted') has been written.
+    """
+    out = Path(out_dir)
+    check_writable(out)
+    plant = build_plant(loaded.scenario)
+    final = out / f"{loaded.scenario.name}.h5"
+    writer = LogWriter(final, log_columns(plant))
+    started = time.perf_counter()
+    try:
+        with _SignalFlag() as flag:
+            status, reason, steps = simulate(plant, writer, progress, flag)
+        wall = time.perf_counter() - started
+        attrs = provenance(loaded)
+        attrs.update(status=status, status_reason=reason, steps=steps, wall_time_s=wall,
+                     torque_limits=plant.tau_limit, w_bar=plant.w_bar,
+                     armature=plant.model.dof_armature[: plant.n].copy())
+        writer.set_attrs(attrs)
+        writer.file.require_group("controller")
+        controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
+        writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
+        path = writer.finish()
+    except BaseException:
+        writer.abort()
+        raise
+    result = RunResult(path, status, reason, steps, wall)
+    if status == "diverged":
+        raise SimulationDiverged(f"{path}: simulation diverged: {reason}; the log up to that point was kept")
+    if status == "interrupted":
+        assert flag.signum is not None
+        raise Interrupted(f"{path}: interrupted by {reason}; the log up to that point was kept", flag.signum)
+    return result
