@@ -8,11 +8,10 @@ errors answer at once. A :class:`~tvblf_cli.errors.TvblfError` becomes one line 
 from __future__ import annotations
 
 import sys
-import time
-from pathlib import Path
-from typing import Annotated, Callable, Optional
 
 import typer
+
+from tvblf_cli.commands import run as _run
 
 app = typer.Typer(
     name="tvblf",
@@ -23,125 +22,14 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-ScenarioArg = Annotated[Path, typer.Argument(help="Scenario YAML file", show_default=False)]
-OverridesArg = Annotated[
-    Optional[list[str]],
-    typer.Argument(help="Overrides key.path=value (values parsed as YAML), e.g. duration=2 controller.k2=20",
-                   show_default=False),
-]
+# One line per command; each command lives in tvblf_cli/commands/<name>.py.
+app.command("run")(_run.run)
+app.command("validate")(_run.validate)
+app.command("schema")(_run.schema)
 
 
 def _err(message: str) -> None:
     typer.echo(f"tvblf: error: {message}", err=True)
-
-
-def _progress_callback(label: str) -> tuple[Callable[[int, int], None], Callable[[], None]]:
-    """A progress bar that appears only once a run has taken more than a second of wall time (and on a terminal)."""
-    started = time.perf_counter()
-    state: dict[str, object] = {}
-
-    def update(done: int, total: int) -> None:
-        if "bar" not in state:
-            if time.perf_counter() - started < 1.0 or not sys.stderr.isatty():
-                return
-            from rich.progress import BarColumn, Progress, TimeRemainingColumn, TextColumn
-
-            bar = Progress(TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                           TimeRemainingColumn(), transient=True)
-            bar.start()
-            state["bar"] = bar
-            state["task"] = bar.add_task(label, total=total)
-        state["bar"].update(state["task"], completed=done)  # type: ignore[attr-defined]
-
-    def close() -> None:
-        if "bar" in state:
-            state["bar"].stop()  # type: ignore[attr-defined]
-
-    return update, close
-
-
-@app.command()
-def run(
-    scenario: ScenarioArg,
-    overrides: OverridesArg = None,
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder for <name>.h5")] = Path("outputs"),
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only the log's path")] = False,
-) -> None:
-    """Simulate SCENARIO and write OUT/<name>.h5, then print a per-joint summary."""
-    from tvblf_cli.errors import TvblfError
-    from tvblf_cli.scenario import load_scenario
-    from tvblf_cli.simulate import run as run_scenario
-
-    loaded = load_scenario(scenario, overrides or [])
-    update, close = _progress_callback(loaded.scenario.name)
-    failure: TvblfError | None = None
-    try:
-        result_path = run_scenario(loaded, out, progress=update).path
-    except TvblfError as exc:
-        failure = exc
-        result_path = Path(out) / f"{loaded.scenario.name}.h5"
-        if not result_path.exists() or exc.exit_code == 2:
-            raise
-    finally:
-        close()
-    if not quiet:
-        _print_summary(result_path)
-    else:
-        typer.echo(str(result_path))
-    if failure is not None:
-        raise failure
-
-
-def _print_summary(path: Path) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    from tvblf_cli.logio import read_log
-    from tvblf_cli.metrics import run_summary
-
-    log = read_log(path)
-    after = 1.0 if log.time[-1] > 1.0 else 0.0
-    summary = run_summary(log, after=after)
-    names = log.attrs.get("joint_names")
-    import json
-
-    joints = json.loads(names) if isinstance(names, str) else [f"joint{i + 1}" for i in range(log["state/q"].shape[1])]
-    table = Table(title=f"{log.name}  [{log.controller}]  status: {log.status}", title_justify="left")
-    table.add_column("joint")
-    table.add_column(f"RMS |e1| (t>={after:g} s) [rad]", justify="right")
-    table.add_column(f"max |e1| (t>={after:g} s) [rad]", justify="right")
-    table.add_column("min margin [rad]", justify="right")
-    table.add_column("max |tau| [N m]", justify="right")
-    for j, name in enumerate(joints):
-        table.add_row(name, f"{summary['rms_e1'][j]:.3e}", f"{summary['max_e1'][j]:.3e}",
-                      f"{summary['min_margin'][j]:.3f}", f"{summary['max_tau'][j]:.1f}")
-    console = Console(width=110)
-    console.print(table)
-    t_end = float(log.time[-1]) if len(log.time) else 0.0
-    console.print(f"log: {path}  ({len(log.time)} rows, t = 0..{t_end:g} s, wall {log.attrs.get('wall_time_s', 0):.2f} s)")
-    if log.attrs.get("status_reason"):
-        console.print(f"reason: {log.attrs['status_reason']}")
-
-
-@app.command()
-def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
-    """Check SCENARIO (and overrides) without running it; print the resolved scenario."""
-    from tvblf_cli.scenario import load_scenario
-    from tvblf_cli.simulate import build_plant
-
-    loaded = load_scenario(scenario, overrides or [])
-    build_plant(loaded.scenario)  # envelope feasibility and the initial state are checked here
-    typer.echo(loaded.resolved_yaml(), nl=False)
-
-
-@app.command()
-def schema() -> None:
-    """Print the JSON Schema of scenario files (for editors' YAML completion)."""
-    import json
-
-    from tvblf_cli.scenario import json_schema
-
-    typer.echo(json.dumps(json_schema(), indent=2))
 
 
 def main() -> None:
