@@ -58,11 +58,11 @@ def test_funnel_example_switches_envelope_kind():
 
 BAD = [
     ({"controller": {"kind": "tvblf_nn", "k22": 3}}, "controller.k22: unknown key; did you mean 'k2'?"),
-    ({"controller": {"kind": "tvblf_nn", "k2": "fast"}}, "controller.k2: Input should be a valid number"),
+    ({"controller": {"kind": "tvblf_nn", "k2": "fast"}}, "controller.k2: expected one number or a list of 7"),
     ({"controller": {"kind": "tvblf_nn", "w_bar": [1, 2, 3]}}, "controller.w_bar: must be one number or a list of 7"),
     ({"controller": {"kind": "tvblf_nn", "k1": -1}}, "controller.k1: every value must be > 0"),
     ({"controller": {"kind": "tvblf_nn", "rbf": {"centers": [[0, 1]] * 2}}}, "centers has 2 rows but inputs names 3"),
-    ({"controller": {"kind": "nope"}}, "controller: Input tag 'nope'"),
+    ({"controller": {"kind": "nope"}}, "controller.kind: unknown kind 'nope'"),
     ({"duration": -1}, "duration: Input should be greater than 0"),
     ({"simulation": {"control_period": 0.0015}}, "must be a whole multiple of timestep"),
     ({"robot": {"armature": "lots"}}, "robot.armature"),

@@ -25,14 +25,22 @@ class OutputError(TvblfError):
 
 
 class SimulationDiverged(TvblfError):
-    """The closed loop left the physically meaningful region; the log up to that point was kept."""
+    """The closed loop left the physically meaningful region; the log up to that point was kept (``path``)."""
 
     exit_code = 3
 
+    def __init__(self, message: str, path: object = None) -> None:
+        super().__init__(message)
+        self.path = path
+
 
 class Interrupted(TvblfError):
-    """The run was stopped by a signal; the log up to that point was kept."""
+    """The run was stopped by a signal (exit 128 + signal number: 130 SIGINT, 143 SIGTERM).
 
-    def __init__(self, message: str, signum: int) -> None:
+    ``path`` is the log written with status 'interrupted', or None when the signal came before the first step.
+    """
+
+    def __init__(self, message: str, signum: int, path: object = None) -> None:
         super().__init__(message)
         self.exit_code = 128 + signum
+        self.path = path

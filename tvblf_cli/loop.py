@@ -27,7 +27,7 @@ NONFINITE_TORQUE = 4
 STATUS_TEXT = {
     NONFINITE_STATE: "non-finite joint position or velocity",
     OUT_OF_RANGE: "a joint left its mechanical range by more than simulation.joint_range_margin",
-    MUJOCO_WARNING: "MuJoCo reported an unstable simulation (bad acceleration, position or velocity)",
+    MUJOCO_WARNING: "MuJoCo reported an unstable simulation (bad position, velocity, acceleration or control)",
     NONFINITE_TORQUE: "the controller commanded a non-finite torque",
 }
 

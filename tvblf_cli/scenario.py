@@ -9,10 +9,11 @@ file, the field path and what is allowed.
 from __future__ import annotations
 
 import difflib
-import math
+import re
+import types
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
 from pydantic import BaseModel, Field, ValidationError, model_validator
@@ -22,11 +23,13 @@ from tvblf_cli.disturbances import DisturbanceSpec
 from tvblf_cli.envelope import AffineEnvelope, EnvelopeSpec
 from tvblf_cli.errors import ScenarioError
 from tvblf_cli.reference import SinusoidSpec, TrajectorySpec
-from tvblf_cli.schema_types import JointVector, NonNegJointVector, PosJointVector, StrictModel
+from tvblf_cli.schema_types import N_JOINTS, JointVector, NonNegJointVector, PosJointVector, StrictModel
 
 MAX_FILE_BYTES = 1_000_000
 """Scenario files are small; anything larger is refused before parsing."""
 MAX_EXTENDS_DEPTH = 16
+MAX_STEPS = 10**12
+"""Physics steps per run (about 30 years of simulated time at 1 kHz): keeps every step index a 64-bit integer."""
 
 
 class InitialSpec(StrictModel):
@@ -55,7 +58,7 @@ class SimulationSpec(StrictModel):
     control_period: float | None = Field(
         default=None, gt=0, description="Controller period (s), a whole multiple of timestep; default = timestep"
     )
-    log_every: int = Field(default=1, ge=1, description="Log every n-th physics step")
+    log_every: int = Field(default=1, ge=1, le=1_000_000_000, description="Log every n-th physics step")
     integrator: Literal["euler", "implicitfast", "rk4"] = Field(
         default="euler", description="MuJoCo integrator (euler is MuJoCo's semi-implicit Euler)"
     )
@@ -98,7 +101,7 @@ class Scenario(StrictModel):
                       description="Run name; the log is <out>/<name>.h5")
     description: str = ""
     duration: float = Field(gt=0, description="Simulated time (s)")
-    seed: int = Field(default=0, ge=0, description="Seed of every random process in the run")
+    seed: int = Field(default=0, ge=0, lt=2**63, description="Seed of every random process in the run")
     robot: RobotSpec = Field(default_factory=RobotSpec)
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
     trajectory: TrajectorySpec = Field(default_factory=SinusoidSpec)
@@ -109,9 +112,11 @@ class Scenario(StrictModel):
     @model_validator(mode="after")
     def _duration_vs_step(self) -> "Scenario":
         if self.duration < self.simulation.timestep:
-            raise ValueError("duration must be at least one timestep")
-        if not math.isfinite(self.duration):
-            raise ValueError("duration must be finite")
+            raise ValueError(f"duration ({self.duration:g} s) must be at least one simulation.timestep "
+                             f"({self.simulation.timestep:g} s)")
+        if self.n_steps > MAX_STEPS:
+            raise ValueError(f"duration / simulation.timestep = {self.n_steps:.3g} physics steps; at most "
+                             f"{MAX_STEPS:.0e} are allowed")
         return self
 
     @property
@@ -143,14 +148,17 @@ def dump_yaml(scenario: BaseModel) -> str:
 
 
 def _read_text(path: Path) -> str:
-    if not path.exists():
-        raise ScenarioError(f"{path}: no such file")
-    if path.is_dir():
-        raise ScenarioError(f"{path}: is a directory, expected a scenario YAML file")
-    size = path.stat().st_size
-    if size > MAX_FILE_BYTES:
-        raise ScenarioError(f"{path}: file is {size} bytes; scenario files are limited to {MAX_FILE_BYTES} bytes")
-    raw = path.read_bytes()
+    try:
+        if not path.exists():
+            raise ScenarioError(f"{path}: no such file")
+        if path.is_dir():
+            raise ScenarioError(f"{path}: is a directory, expected a scenario YAML file")
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(f"{path}: file is {size} bytes; scenario files are limited to {MAX_FILE_BYTES} bytes")
+        raw = path.read_bytes()
+    except (OSError, ValueError) as exc:  # unreadable, a name too long, an embedded NUL ...
+        raise ScenarioError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
     if b"\x00" in raw:
         raise ScenarioError(f"{path}: binary file (contains NUL bytes), expected a YAML text file")
     try:
@@ -159,19 +167,115 @@ def _read_text(path: Path) -> str:
         raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}): expected a YAML file") from None
 
 
+MAX_YAML_NODES = 100_000
+"""Nodes of a YAML document counted with every alias expanded: a scenario has a few hundred. Aliases that expand
+into millions ("billion laughs") are refused before anything walks the expanded tree."""
+MAX_YAML_DEPTH = 32
+"""Nesting depth of a YAML document (a scenario needs about 6)."""
+
+_BaseSafeLoader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _SafeLoader(_BaseSafeLoader):  # type: ignore[misc, valid-type]
+    """PyYAML's safe loader (no tag constructs an object), reading exponent floats the YAML 1.2 way.
+
+    YAML 1.1, which PyYAML implements, reads ``1e-3`` and ``1.0e12`` as strings (it wants a dot and a signed
+    exponent); a gain written like that would be refused as "not a number". YAML 1.2 and every other tool read
+    them as numbers, and so does this loader.
+    """
+
+
+_SafeLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _mark_text(mark: Any) -> str:
+    return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+
+
+def _check_document(root: Any, where: str) -> None:
+    """Refuse documents whose alias expansion is huge, recursive or deeply nested, and duplicate keys.
+
+    Walks the composed node graph once (iteratively; aliases are shared nodes, so each is sized once) computing
+    the size and height each node would have with every alias expanded.
+    """
+    size: dict[int, int] = {}
+    height: dict[int, int] = {}
+    entered: set[int] = set()
+    stack: list[tuple[Any, bool]] = [(root, False)]
+    while stack:
+        node, leaving = stack.pop()
+        key = id(node)
+        if isinstance(node, yaml.MappingNode):
+            children = [c for pair in node.value for c in pair]
+        elif isinstance(node, yaml.SequenceNode):
+            children = list(node.value)
+        else:
+            children = []
+        if leaving:
+            entered.discard(key)
+            size[key] = 1 + sum(size[id(c)] for c in children)
+            height[key] = 1 + max((height[id(c)] for c in children), default=0)
+            if size[key] > MAX_YAML_NODES:
+                raise ScenarioError(
+                    f"{where}: {_mark_text(node.start_mark)}document expands to more than {MAX_YAML_NODES} values "
+                    "(aliases repeating aliases?); scenario files are small"
+                )
+            if height[key] > MAX_YAML_DEPTH:
+                raise ScenarioError(
+                    f"{where}: {_mark_text(node.start_mark)}nested more than {MAX_YAML_DEPTH} levels deep"
+                )
+            if isinstance(node, yaml.MappingNode):
+                seen: dict[str, Any] = {}
+                for k, _ in node.value:
+                    if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
+                        if k.value in seen:
+                            first = seen[k.value].start_mark.line + 1
+                            raise ScenarioError(
+                                f"{where}: {_mark_text(k.start_mark)}duplicate key {k.value!r} (first at line "
+                                f"{first}); each key may appear once in a mapping"
+                            )
+                        seen[k.value] = k
+            continue
+        if key in size:
+            continue
+        if key in entered:
+            raise ScenarioError(
+                f"{where}: {_mark_text(node.start_mark)}an alias refers to the node that contains it; recursive "
+                "structures are not allowed"
+            )
+        entered.add(key)
+        stack.append((node, True))
+        stack.extend((c, False) for c in children)
+
+
 def _parse_yaml(text: str, where: str) -> Any:
+    """Parse one YAML document safely: plain values only, bounded size after alias expansion, bounded depth."""
+    loader = _SafeLoader(text)
     try:
-        return yaml.safe_load(text)
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_document(node, where)
+        return loader.construct_document(node)
     except yaml.constructor.ConstructorError as exc:
         mark = exc.problem_mark
-        pos = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise ScenarioError(f"{where}: {pos}tag not allowed ({exc.problem}); plain YAML values only") from None
+        if "constructor for the tag" in str(exc.problem):
+            raise ScenarioError(f"{where}: {_mark_text(mark)}tag not allowed ({exc.problem}); plain YAML values "
+                                "only") from None
+        raise ScenarioError(f"{where}: {_mark_text(mark)}{exc.problem}") from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
-        pos = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise ScenarioError(f"{where}: {pos}YAML syntax error: {exc.problem}") from None
+        raise ScenarioError(f"{where}: {_mark_text(mark)}YAML syntax error: {exc.problem}") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{where}: YAML error: {exc}") from None
+        raise ScenarioError(f"{where}: YAML error: {str(exc).splitlines()[0] if str(exc) else exc!r}") from None
+    except RecursionError:
+        raise ScenarioError(f"{where}: nested more than {MAX_YAML_DEPTH} levels deep") from None
+    finally:
+        loader.dispose()
 
 
 def _load_mapping(path: Path) -> tuple[dict[str, Any], str]:
@@ -210,13 +314,18 @@ def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...]) 
     merged: dict[str, Any] = {}
     chain: list[str] = []
     for target in targets:
-        tpath = (path.parent / target).resolve()
+        try:
+            tpath = (path.parent / target).resolve()
+            found = tpath.exists()
+        except (OSError, ValueError) as exc:
+            raise ScenarioError(f"{path}: extends: {target[:80]!r} is not a usable path "
+                                f"({getattr(exc, 'strerror', None) or exc})") from None
         if tpath in stack:
             cycle = " -> ".join(str(p) for p in (*stack, tpath))
             raise ScenarioError(f"{path}: extends: cycle {cycle}")
         if len(stack) >= MAX_EXTENDS_DEPTH:
             raise ScenarioError(f"{path}: extends: more than {MAX_EXTENDS_DEPTH} levels")
-        if not tpath.exists():
+        if not found:
             raise ScenarioError(f"{path}: extends: {target!r} not found (looked for {tpath})")
         base, _ = _load_mapping(tpath)
         base, sub = _resolve_extends(base, tpath, (*stack, tpath))
@@ -239,9 +348,9 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
         if not key.strip() or any(p == "" for p in parts):
             raise ScenarioError(f"override {item!r}: empty key path")
         try:
-            value = yaml.safe_load(text) if text.strip() else None
-        except yaml.YAMLError:
-            raise ScenarioError(f"override {item!r}: value {text!r} is not valid YAML") from None
+            value = _parse_yaml(text, f"override {item!r}") if text.strip() else None
+        except ScenarioError as exc:
+            raise ScenarioError(f"override {item!r}: value {text!r} is not valid YAML ({exc})") from None
         node: Any = data
         for depth, part in enumerate(parts):
             last = depth == len(parts) - 1
@@ -260,8 +369,13 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
                 if last:
                     node[part] = value
                 else:
-                    if not isinstance(node.get(part), (dict, list)):
+                    if node.get(part) is None:
                         node[part] = {}
+                    elif not isinstance(node[part], (dict, list)):
+                        raise ScenarioError(
+                            f"override {item!r}: {where} is a value ({node[part]!r}), not a mapping; "
+                            f"write {where}=VALUE"
+                        )
                     node = node[part]
             else:
                 raise ScenarioError(f"override {item!r}: {'.'.join(parts[:depth])} is a value, not a mapping")
@@ -276,97 +390,211 @@ def _loc_text(loc: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in loc) if loc else "(top level)"
 
 
-def _strip_union_tags(loc: tuple[Any, ...]) -> tuple[Any, ...]:
-    """pydantic puts the chosen union member (a tag or a type name) in the location; users never wrote those."""
-    names = set(REGISTRY) | {"sinusoid", "affine", "funnel", "reflected", "none", "spec"}
-    out = []
-    for part in loc:
-        if isinstance(part, str) and (part in names or part.startswith(("function-", "list[", "literal[")) or
-                                      part in ("float", "int", "str", "bool")):
-            continue
-        out.append(part)
-    return tuple(out)
-
-
-def _allowed_keys(model: type[BaseModel], loc: tuple[Any, ...], data: Any) -> list[str] | None:
-    """Field names allowed at the parent of ``loc`` (for 'did you mean'), when it can be walked."""
-    current: Any = model
-    node = data
-    for part in loc[:-1]:
-        if isinstance(node, dict):
-            node = node.get(part)
-        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
-            node = node[part]
-        else:
-            node = None
-        if isinstance(current, type) and issubclass(current, BaseModel):
-            field = current.model_fields.get(str(part))
-            if field is None:
-                return None
-            current = _model_of(field.annotation, node)
-        elif isinstance(part, int):
-            continue
-        else:
-            return None
-    if isinstance(current, type) and issubclass(current, BaseModel):
-        return list(current.model_fields)
-    return None
-
-
-def _model_of(annotation: Any, node: Any) -> Any:
-    from typing import get_args
-
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    candidates = []
+def _leaves(annotation: Any) -> list[Any]:
+    """The members of a (possibly nested, possibly Annotated) union, flattened; [annotation] for anything else."""
+    out: list[Any] = []
     stack = [annotation]
     while stack:
-        a = stack.pop()
-        if isinstance(a, type) and issubclass(a, BaseModel):
-            candidates.append(a)
+        a = stack.pop(0)
+        origin = get_origin(a)
+        if origin is Annotated:
+            stack.insert(0, get_args(a)[0])
+        elif origin is Union or origin is types.UnionType:
+            stack[0:0] = list(get_args(a))
         else:
-            stack.extend(get_args(a))
-    if isinstance(node, dict) and "kind" in node:
-        for c in candidates:
-            kind = c.model_fields.get("kind")
-            if kind is not None and kind.default == node["kind"]:
-                return c
-    return candidates[0] if len(candidates) == 1 else None
+            out.append(a)
+    return out
 
 
-def format_validation_error(exc: ValidationError, where: str, data: Any) -> str:
-    err = exc.errors(include_url=False)[0]
-    loc = _strip_union_tags(tuple(err["loc"]))
-    msg = err["msg"]
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(Scenario, loc, data)
+def _is_model(a: Any) -> bool:
+    return isinstance(a, type) and issubclass(a, BaseModel)
+
+
+def _kind_of(model: Any) -> Any:
+    field = model.model_fields.get("kind") if _is_model(model) else None
+    return field.default if field is not None else None
+
+
+_LABEL = re.compile(r"^(function-[a-z]+\[|literal\[|list\[|dict\[|union\[|tagged-union\[|float$|int$|str$|bool$|none$)")
+
+
+@dataclass(frozen=True)
+class _Place:
+    """Where a pydantic error is, as the user wrote it."""
+
+    loc: tuple[Any, ...]
+    parent: Any
+    """The model owning the last key of ``loc`` (for 'did you mean'), or None."""
+    annotation: Any
+    """The declared type at ``loc`` (None when unknown)."""
+
+
+def _user_place(model: Any, raw_loc: tuple[Any, ...]) -> _Place:
+    """Walk a pydantic error location along the schema, dropping the union members pydantic names in it.
+
+    pydantic puts the union member it tried into the location: a discriminator tag (``tvblf_nn``) or a type label
+    (``float``, ``list[float]``, ``function-after[...]``). Users never wrote those, so they are left out; the model
+    reached is kept to list the keys allowed there.
+    """
+    current: Any = model
+    out: list[Any] = []
+    parent: Any = None
+    at_loc: Any = model
+    for part in raw_loc:
+        members = _leaves(current) if current is not None else []
+        if len(members) > 1:
+            chosen = None
+            for m in members:
+                if (_is_model(m) and (_kind_of(m) == part or m.__name__ == part)) or (
+                        isinstance(part, str) and part.startswith("list[") and get_origin(m) is list) or (
+                        part in ("float", "int", "str", "bool") and m is {"float": float, "int": int, "str": str,
+                                                                         "bool": bool}[part]):
+                    chosen = m
+                    break
+            if chosen is not None:
+                current = chosen
+                continue
+            if isinstance(part, str) and (_LABEL.match(part) or any(_kind_of(m) is not None for m in members)):
+                continue  # a label of a member we cannot tell apart: stay on the union
+        elif members:
+            current = members[0]
+        if _is_model(current):
+            if part not in current.model_fields and _kind_of(current) == part:
+                continue  # the tag of a one-member discriminated union
+            parent = current
+            out.append(part)
+            field = current.model_fields.get(part) if isinstance(part, str) else None
+            current = field.annotation if field is not None else None
+        else:
+            if current is None and isinstance(part, str) and _LABEL.match(part):
+                continue
+            out.append(part)
+            parent = None
+            args = get_args(current) if current is not None else ()
+            origin = get_origin(current)
+            current = args[0] if origin is list and args else args[1] if origin is dict and len(args) == 2 else None
+        at_loc = current
+    return _Place(tuple(out), parent, at_loc if out else model)
+
+
+_NOUNS = {
+    "float_type": "a number", "float_parsing": "a number", "finite_number": "a finite number",
+    "int_type": "an integer", "int_parsing": "an integer", "int_from_float": "an integer",
+    "string_type": "a string", "bool_type": "true or false", "bool_parsing": "true or false",
+    "list_type": "a list", "dict_type": "a mapping", "model_type": "a mapping",
+    "model_attributes_type": "a mapping",
+}
+_RANK = {"extra_forbidden": 0, "value_error": 1, "assertion_error": 1, "missing": 3}
+
+
+def _noun(err: dict[str, Any]) -> str | None:
+    if err["type"] == "literal_error":
+        return str(err.get("ctx", {}).get("expected", "")) or None
+    return _NOUNS.get(err["type"])
+
+
+def _got(err: dict[str, Any], msg: str) -> str:
+    if "input" not in err or "got " in msg or isinstance(err["input"], dict):
+        return ""
+    shown = repr(err["input"])
+    if isinstance(err["input"], str) and _float_like(err["input"]):
+        return f" (got the string {shown}: quoted in YAML?)"
+    return f" (got {shown})" if len(shown) <= 60 else ""
+
+
+def _float_like(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def describe_validation_error(exc: ValidationError, model: Any = None) -> tuple[tuple[Any, ...], str]:
+    """The most useful error of a ValidationError as (location as the user wrote it, one-line message).
+
+    Unknown keys come first (a typo usually also makes a required key 'missing'), then the schema's own checks,
+    then type errors; the errors pydantic reports for each member of a union at one place become one "expected
+    X or Y" message.
+    """
+    model = Scenario if model is None else model
+    errs = exc.errors(include_url=False)
+    places = [_user_place(model, tuple(e["loc"])) for e in errs]
+    order = sorted(range(len(errs)), key=lambda i: (_RANK.get(errs[i]["type"], 2), -len(places[i].loc), i))
+    best = order[0]
+    err, place = errs[best], places[best]
+    loc = place.loc
+    msg = str(err["msg"])
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    etype = err["type"]
+    if etype == "extra_forbidden":
         msg = "unknown key"
-        if allowed:
+        if _is_model(place.parent):
+            allowed = list(place.parent.model_fields)
             close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             msg += f"{hint} (allowed: {', '.join(allowed)})"
-    elif err["type"] == "missing":
+    elif etype == "missing":
         msg = "required field is missing"
-    elif "input" in err and err["type"] not in ("union_tag_invalid", "union_tag_not_found"):
-        shown = repr(err["input"])
-        if len(shown) <= 60 and not isinstance(err["input"], dict):
-            msg += f" (got {shown})"
-    more = len(exc.errors()) - 1
-    suffix = f" [and {more} more error{'s' if more > 1 else ''}]" if more else ""
-    return f"{where}: {_loc_text(loc)}: {msg}{suffix}"
+    elif etype in ("union_tag_invalid", "union_tag_not_found"):
+        ctx = err.get("ctx", {})
+        kinds = [str(_kind_of(m)) for m in _leaves(place.annotation) if _kind_of(m) is not None]
+        key = str(ctx.get("discriminator", "kind")).strip("'")
+        loc = (*loc, key)
+        if etype == "union_tag_not_found":
+            msg = f"required field is missing (allowed: {', '.join(kinds)})"
+        else:
+            tag = str(ctx.get("tag", ""))
+            close = difflib.get_close_matches(tag, kinds, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            msg = f"unknown {key} {tag!r}{hint} (allowed: {', '.join(kinds)})"
+    else:
+        siblings = [errs[i] for i in range(len(errs)) if places[i].loc == loc]
+        nouns = [_noun(e) for e in siblings]
+        if len(siblings) > 1 and all(nouns):
+            leaves = _leaves(place.annotation) if place.annotation is not None else []
+            if float in leaves and any(get_origin(a) is list for a in leaves):
+                nouns = [x for x in nouns if x not in ("a number", "a list")]
+                nouns.append(f"one number or a list of {N_JOINTS} numbers (one per joint)")
+            msg = "expected " + " or ".join(dict.fromkeys(nouns))
+        msg += _got(err, msg)
+    others = {places[i].loc for i in range(len(errs))}
+    others = {o for o in others if o[: len(place.loc)] != place.loc and place.loc[: len(o)] != o}
+    if others:
+        msg += f" [and {len(others)} more error{'s' if len(others) > 1 else ''}]"
+    return loc, msg
+
+
+def format_validation_error(exc: ValidationError, where: str, data: Any = None, model: Any = None,
+                            overrides: tuple[str, ...] | list[str] = ()) -> str:
+    """One line: ``where: field.path: what is wrong and what is allowed``; names the override that set the field.
+
+    ``model`` is the validated model class (default :class:`Scenario`); ``data`` is accepted for compatibility.
+    """
+    loc, msg = describe_validation_error(exc, model)
+    text = f"{where}: {_loc_text(loc)}: {msg}"
+    for item in overrides:
+        parts = tuple(item.partition("=")[0].strip().split("."))
+        user = tuple(str(p) for p in loc)
+        if user and (user[: len(parts)] == parts or parts[: len(user)] == user):
+            text += f" (set by override {item!r})"
+            break
+    return text
 
 
 # ----------------------------------------------------------------------------------------------------------------
 # Entry points
 
 
-def scenario_from_mapping(data: dict[str, Any], where: str) -> Scenario:
+def scenario_from_mapping(data: dict[str, Any], where: str, overrides: tuple[str, ...] | list[str] = ()) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(format_validation_error(exc, where, data)) from None
+        raise ScenarioError(format_validation_error(exc, where, data, overrides=overrides)) from None
+    except RecursionError:
+        raise ScenarioError(f"{where}: nested too deeply") from None
 
 
 def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> LoadedScenario:
@@ -374,8 +602,11 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     path = Path(path)
     data, text = _load_mapping(path)
     data, chain = _resolve_extends(data, path, (path.resolve(),))
-    data = apply_overrides(data, list(overrides))
-    scenario = scenario_from_mapping(data, str(path))
+    try:
+        data = apply_overrides(data, list(overrides))
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path}: {exc}") from None
+    scenario = scenario_from_mapping(data, str(path), tuple(overrides))
     return LoadedScenario(scenario, path, text, tuple(overrides), tuple(chain))
 
 

@@ -20,9 +20,10 @@ class StrictModel(BaseModel):
     """Base of every schema model: unknown keys are errors, values are immutable once validated.
 
     ``strict=True`` keeps YAML's types honest: the string "30" is not a gain, and ``true`` is not a number.
+    ``allow_inf_nan=False``: YAML's ``.inf`` and ``.nan`` are floats, but no scenario quantity may be either.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 def _check_joint_vector(value: float | list[float], *, low: float | None, inclusive: bool) -> float | list[float]:

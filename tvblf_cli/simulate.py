@@ -22,14 +22,17 @@ import numpy as np
 from tvblf_cli import __version__, SCHEMA_VERSION, envelope, loop, mjc, reference
 from tvblf_cli.controllers import pack_controller
 from tvblf_cli.controllers.base import PackedController
-from tvblf_cli.errors import Interrupted, ScenarioError, SimulationDiverged
-from tvblf_cli.logio import LogWriter, check_writable
+from tvblf_cli.errors import Interrupted, OutputError, ScenarioError, SimulationDiverged
+from tvblf_cli.logio import LogWriter, check_disk_space, check_output_target, check_writable
 from tvblf_cli.robot import JOINT_NAMES, build_mujoco, torque_limit_values
 from tvblf_cli.scenario import LoadedScenario, Scenario, dump_yaml
 
 CHUNK_STEPS = 4096
 """Physics steps per call into compiled code (times log_every): a few ms of wall time between signal checks."""
-_CHECKED_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
+_CHECKED_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
+"""MuJoCo warnings that end a run as diverged. MuJoCo resets the state (BADQ*) or zeroes the controls (BADCTRL) and
+carries on, so a run that ignored them would continue from a state the controller never produced."""
+MAX_KEPT_WARNINGS = 20
 
 
 @dataclass
@@ -254,41 +257,99 @@ def provenance(loaded: LoadedScenario) -> dict[str, Any]:
     }
 
 
+class _MujocoWarnings:
+    """Collect MuJoCo's warning messages instead of letting MuJoCo write MUJOCO_LOG.TXT into the current folder.
+
+    MuJoCo's default handler appends every warning to ``MUJOCO_LOG.TXT`` in the working directory and prints it;
+    with a user handler installed (``mujoco.set_mju_user_warning``) it calls the handler instead. The messages are
+    kept for the log (``mujoco_warnings``, and the status reason of a diverged run).
+    """
+
+    def __init__(self) -> None:
+        self.messages: list[str] = []
+        self.count = 0
+        self._old: Any = None
+
+    def _handle(self, message: str) -> None:
+        self.count += 1
+        if len(self.messages) < MAX_KEPT_WARNINGS:
+            self.messages.append(str(message).strip())
+
+    def __enter__(self) -> "_MujocoWarnings":
+        import mujoco
+
+        self._old = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self._handle)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        import mujoco
+
+        mujoco.set_mju_user_warning(self._old)
+
+
 def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
         progress: Callable[[int, int], None] | None = None) -> RunResult:
     """Simulate a loaded scenario into ``out_dir/<name>.h5``.
 
+    The log is written to a hidden temporary file beside the target and renamed over it at the end, so a previous
+    log under that name survives until the new one is complete. SIGINT/SIGTERM stop the run at the next chunk
+    boundary (at most CHUNK_STEPS * log_every physics steps, a few ms of wall time) and the log is kept.
+
     Raises:
         ScenarioError/OutputError: before anything is simulated or written.
         SimulationDiverged: after the log (status 'diverged') has been written.
-        Interrupted: after the log (status 'interrupted') has been written.
+        Interrupted: after the log (status 'interrupted') has been written, or before the first step (nothing
+            written).
     """
     out = Path(out_dir)
-    check_writable(out)
-    plant = build_plant(loaded.scenario)
     final = out / f"{loaded.scenario.name}.h5"
-    writer = LogWriter(final, log_columns(plant))
-    started = time.perf_counter()
-    try:
+    check_output_target(final)
+    check_writable(out)
+    with _MujocoWarnings() as mj_warnings:
+        try:
+            plant = build_plant(loaded.scenario)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{loaded.path}: {exc}") from None
+        columns = log_columns(plant)
+        rows = -(-plant.n_steps // plant.log_every)
+        check_disk_space(out, rows * sum(max(w, 1) for _, w, _ in columns) * 8)
         with _SignalFlag() as flag:
-            status, reason, steps = simulate(plant, writer, progress, flag)
-        wall = time.perf_counter() - started
-        attrs = provenance(loaded)
-        attrs.update(status=status, status_reason=reason, steps=steps, wall_time_s=wall,
-                     torque_limits=plant.tau_limit, w_bar=plant.w_bar,
-                     armature=plant.model.dof_armature[: plant.n].copy())
-        writer.set_attrs(attrs)
-        writer.file.require_group("controller")
-        controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
-        writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
-        path = writer.finish()
-    except BaseException:
-        writer.abort()
-        raise
-    result = RunResult(path, status, reason, steps, wall)
+            try:
+                writer = LogWriter(final, columns)
+            except OSError as exc:
+                raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
+            try:
+                started = time.perf_counter()
+                if flag.signum is not None:
+                    raise Interrupted(f"{final}: interrupted by {signal.Signals(flag.signum).name} before the "
+                                      "first step; nothing was written", flag.signum)
+                status, reason, steps = simulate(plant, writer, progress, flag)
+                wall = time.perf_counter() - started
+                if status == "diverged" and mj_warnings.messages:
+                    reason += f"; MuJoCo: {mj_warnings.messages[-1]}"
+                status_time = (steps - 1 if status == "diverged" else steps) * plant.dt
+                attrs = provenance(loaded)
+                attrs.update(status=status, status_reason=reason, status_time=status_time, steps=steps,
+                             wall_time_s=wall, mujoco_warnings=mj_warnings.messages,
+                             mujoco_warning_count=mj_warnings.count, torque_limits=plant.tau_limit,
+                             w_bar=plant.w_bar, armature=plant.model.dof_armature[: plant.n].copy())
+                writer.set_attrs(attrs)
+                writer.file.require_group("controller")
+                controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
+                writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
+                path = writer.finish()
+            except OSError as exc:
+                writer.abort()
+                raise OutputError(f"{final}: writing the log failed ({exc.strerror or exc}); no log was written, "
+                                  "a previous file there is unchanged") from None
+            except BaseException:
+                writer.abort()
+                raise
+    result = RunResult(path, status, reason, steps, wall, diverged_at=status_time if status == "diverged" else None)
     if status == "diverged":
-        raise SimulationDiverged(f"{path}: simulation diverged: {reason}; the log up to that point was kept")
+        raise SimulationDiverged(f"{path}: simulation diverged: {reason}; the log up to that point was kept", path)
     if status == "interrupted":
         assert flag.signum is not None
-        raise Interrupted(f"{path}: interrupted by {reason}; the log up to that point was kept", flag.signum)
+        raise Interrupted(f"{path}: interrupted by {reason}; the log up to that point was kept", flag.signum, path)
     return result

@@ -49,7 +49,9 @@ def run(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print only the log's path")] = False,
 ) -> None:
     """Simulate SCENARIO and write OUT/<name>.h5, then print a per-joint summary."""
-    from tvblf_cli.errors import TvblfError
+    import signal
+
+    from tvblf_cli.errors import Interrupted, TvblfError
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.simulate import run as run_scenario
 
@@ -58,11 +60,14 @@ def run(
     failure: TvblfError | None = None
     try:
         result_path = run_scenario(loaded, out, progress=update).path
+    except KeyboardInterrupt:  # Ctrl-C while the model and the loop are compiled, before the log exists
+        raise Interrupted("interrupted before the simulation started; nothing was written", signal.SIGINT) from None
     except TvblfError as exc:
         failure = exc
-        result_path = Path(out) / f"{loaded.scenario.name}.h5"
-        if not result_path.exists() or exc.exit_code == 2:
+        written = getattr(exc, "path", None)
+        if written is None:
             raise
+        result_path = Path(written)
     finally:
         close()
     if not quiet:
@@ -109,8 +114,13 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.simulate import build_plant
 
+    from tvblf_cli.errors import ScenarioError
+
     loaded = load_scenario(scenario, overrides or [])
-    build_plant(loaded.scenario)  # envelope feasibility and the initial state are checked here
+    try:
+        build_plant(loaded.scenario)  # envelope feasibility and the initial state are checked here
+    except ScenarioError as exc:
+        raise ScenarioError(f"{loaded.path}: {exc}") from None
     typer.echo(loaded.resolved_yaml(), nl=False)
 
 
