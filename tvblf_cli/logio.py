@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
@@ -67,7 +68,8 @@ def check_writable(folder: Path) -> None:
         raise OutputError(f"{folder}: is a file, not a folder; give --out a folder (it is created if missing)")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".tvblf-write-test-{os.getpid()}"
+        # pid and thread: runs in threads of one process (a Dask worker) must not remove each other's probe
+        probe = folder / f".tvblf-write-test-{os.getpid()}-{threading.get_ident()}"
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as exc:

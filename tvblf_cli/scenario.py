@@ -167,9 +167,10 @@ def _read_text(path: Path) -> str:
         raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}): expected a YAML file") from None
 
 
-MAX_YAML_NODES = 100_000
-"""Nodes of a YAML document counted with every alias expanded: a scenario has a few hundred. Aliases that expand
-into millions ("billion laughs") are refused before anything walks the expanded tree."""
+MAX_YAML_NODES = 1_000_000
+"""Nodes of a YAML document counted with every alias expanded. A scenario has a few hundred and a file within
+MAX_FILE_BYTES cannot hold more than about 350 000 without aliases; aliases that expand into millions or billions
+("billion laughs") are refused before anything walks the expanded tree."""
 MAX_YAML_DEPTH = 32
 """Nesting depth of a YAML document (a scenario needs about 6)."""
 
@@ -196,12 +197,49 @@ def _mark_text(mark: Any) -> str:
     return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
 
 
+def _children(node: Any) -> list[Any]:
+    if isinstance(node, yaml.MappingNode):
+        return [c for pair in node.value for c in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return []
+
+
+def _check_duplicates(node: Any, where: str) -> None:
+    seen: dict[str, Any] = {}
+    for k, _ in node.value:
+        if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
+            if k.value in seen:
+                raise ScenarioError(
+                    f"{where}: {_mark_text(k.start_mark)}duplicate key {k.value!r} (first at line "
+                    f"{seen[k.value].start_mark.line + 1}); each key may appear once in a mapping"
+                )
+            seen[k.value] = k
+
+
 def _check_document(root: Any, where: str) -> None:
     """Refuse documents whose alias expansion is huge, recursive or deeply nested, and duplicate keys.
 
-    Walks the composed node graph once (iteratively; aliases are shared nodes, so each is sized once) computing
-    the size and height each node would have with every alias expanded.
+    Without aliases every node is reached once and the tree is checked in one pass. With aliases (a node reached
+    twice) the composed graph is walked again computing, once per distinct node, the size and height it would have
+    with every alias expanded, so a "billion laughs" document costs as much as its text.
     """
+    visited: set[int] = set()
+    stack: list[tuple[Any, int]] = [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if id(node) in visited:
+            return _check_expanded(root, where)
+        visited.add(id(node))
+        if depth > MAX_YAML_DEPTH:
+            raise ScenarioError(f"{where}: {_mark_text(node.start_mark)}nested more than {MAX_YAML_DEPTH} levels deep")
+        if isinstance(node, yaml.MappingNode):
+            _check_duplicates(node, where)
+        stack.extend((c, depth + 1) for c in _children(node))
+    return None
+
+
+def _check_expanded(root: Any, where: str) -> None:
     size: dict[int, int] = {}
     height: dict[int, int] = {}
     entered: set[int] = set()
@@ -209,12 +247,7 @@ def _check_document(root: Any, where: str) -> None:
     while stack:
         node, leaving = stack.pop()
         key = id(node)
-        if isinstance(node, yaml.MappingNode):
-            children = [c for pair in node.value for c in pair]
-        elif isinstance(node, yaml.SequenceNode):
-            children = list(node.value)
-        else:
-            children = []
+        children = _children(node)
         if leaving:
             entered.discard(key)
             size[key] = 1 + sum(size[id(c)] for c in children)
@@ -222,23 +255,12 @@ def _check_document(root: Any, where: str) -> None:
             if size[key] > MAX_YAML_NODES:
                 raise ScenarioError(
                     f"{where}: {_mark_text(node.start_mark)}document expands to more than {MAX_YAML_NODES} values "
-                    "(aliases repeating aliases?); scenario files are small"
+                    "with its aliases (*name) expanded; scenario files are small"
                 )
             if height[key] > MAX_YAML_DEPTH:
                 raise ScenarioError(
                     f"{where}: {_mark_text(node.start_mark)}nested more than {MAX_YAML_DEPTH} levels deep"
                 )
-            if isinstance(node, yaml.MappingNode):
-                seen: dict[str, Any] = {}
-                for k, _ in node.value:
-                    if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge":
-                        if k.value in seen:
-                            first = seen[k.value].start_mark.line + 1
-                            raise ScenarioError(
-                                f"{where}: {_mark_text(k.start_mark)}duplicate key {k.value!r} (first at line "
-                                f"{first}); each key may appear once in a mapping"
-                            )
-                        seen[k.value] = k
             continue
         if key in size:
             continue
@@ -304,7 +326,11 @@ def deep_merge(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...]) -> tuple[dict[str, Any], list[str]]:
+def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...],
+                     layers: list[tuple[Path, Any]] | None = None) -> tuple[dict[str, Any], list[str]]:
+    """Merge the presets ``data`` extends underneath it; ``layers`` collects (file, its own mapping), top first."""
+    if layers is not None:
+        layers.append((path, data))
     ext = data.pop("extends", None)
     if ext is None:
         return data, []
@@ -328,7 +354,7 @@ def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...]) 
         if not found:
             raise ScenarioError(f"{path}: extends: {target!r} not found (looked for {tpath})")
         base, _ = _load_mapping(tpath)
-        base, sub = _resolve_extends(base, tpath, (*stack, tpath))
+        base, sub = _resolve_extends(base, tpath, (*stack, tpath), layers)
         merged = deep_merge(merged, base)
         chain.extend(sub + [str(tpath)])
     return deep_merge(merged, data), chain
@@ -484,6 +510,7 @@ _NOUNS = {
     "list_type": "a list", "dict_type": "a mapping", "model_type": "a mapping",
     "model_attributes_type": "a mapping",
 }
+MAX_ERRORS_EXAMINED = 200
 _RANK = {"extra_forbidden": 0, "value_error": 1, "assertion_error": 1, "missing": 3}
 
 
@@ -519,6 +546,8 @@ def describe_validation_error(exc: ValidationError, model: Any = None) -> tuple[
     """
     model = Scenario if model is None else model
     errs = exc.errors(include_url=False)
+    total = len(errs)
+    errs = errs[:MAX_ERRORS_EXAMINED]
     places = [_user_place(model, tuple(e["loc"])) for e in errs]
     order = sorted(range(len(errs)), key=lambda i: (_RANK.get(errs[i]["type"], 2), -len(places[i].loc), i))
     best = order[0]
@@ -559,10 +588,14 @@ def describe_validation_error(exc: ValidationError, model: Any = None) -> tuple[
                 nouns = [x for x in nouns if x not in ("a number", "a list")]
                 nouns.append(f"one number or a list of {N_JOINTS} numbers (one per joint)")
             msg = "expected " + " or ".join(dict.fromkeys(nouns))
+        elif etype in ("model_type", "dict_type", "model_attributes_type"):
+            msg = "expected a mapping (key: value pairs)"
         msg += _got(err, msg)
     others = {places[i].loc for i in range(len(errs))}
     others = {o for o in others if o[: len(place.loc)] != place.loc and place.loc[: len(o)] != o}
-    if others:
+    if total > len(errs):
+        msg += f" [and more errors: {total} reported]"
+    elif others:
         msg += f" [and {len(others)} more error{'s' if len(others) > 1 else ''}]"
     return loc, msg
 
@@ -573,7 +606,10 @@ def format_validation_error(exc: ValidationError, where: str, data: Any = None, 
 
     ``model`` is the validated model class (default :class:`Scenario`); ``data`` is accepted for compatibility.
     """
-    loc, msg = describe_validation_error(exc, model)
+    return _compose(where, *describe_validation_error(exc, model), overrides)
+
+
+def _compose(where: str, loc: tuple[Any, ...], msg: str, overrides: tuple[str, ...] | list[str] = ()) -> str:
     text = f"{where}: {_loc_text(loc)}: {msg}"
     for item in overrides:
         parts = tuple(item.partition("=")[0].strip().split("."))
@@ -588,11 +624,32 @@ def format_validation_error(exc: ValidationError, where: str, data: Any = None, 
 # Entry points
 
 
-def scenario_from_mapping(data: dict[str, Any], where: str, overrides: tuple[str, ...] | list[str] = ()) -> Scenario:
+def _defines(mapping: Any, loc: tuple[Any, ...]) -> bool:
+    node = mapping
+    for part in loc:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and -len(node) <= part < len(node):
+            node = node[part]
+        else:
+            return False
+    return True
+
+
+def scenario_from_mapping(data: dict[str, Any], where: str, overrides: tuple[str, ...] | list[str] = (),
+                          layers: list[tuple[Path, Any]] | None = None) -> Scenario:
+    """Validate a merged mapping. An error in a key that only a preset defines names that preset's file."""
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(format_validation_error(exc, where, data, overrides=overrides)) from None
+        loc, msg = describe_validation_error(exc)
+        message = _compose(where, loc, msg, overrides)
+        if layers and len(layers) > 1 and "(set by override" not in message:
+            if loc and not _defines(layers[0][1], loc):
+                origin = next((f for f, m in layers[1:] if _defines(m, loc)), None)
+                if origin is not None:
+                    message = f"{origin}{message[len(where):]} (in a preset {where} extends)"
+        raise ScenarioError(message) from None
     except RecursionError:
         raise ScenarioError(f"{where}: nested too deeply") from None
 
@@ -601,12 +658,13 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
     """Load, merge, override and validate one scenario file."""
     path = Path(path)
     data, text = _load_mapping(path)
-    data, chain = _resolve_extends(data, path, (path.resolve(),))
+    layers: list[tuple[Path, Any]] = []
+    data, chain = _resolve_extends(data, path, (path.resolve(),), layers)
     try:
         data = apply_overrides(data, list(overrides))
     except ScenarioError as exc:
         raise ScenarioError(f"{path}: {exc}") from None
-    scenario = scenario_from_mapping(data, str(path), tuple(overrides))
+    scenario = scenario_from_mapping(data, str(path), tuple(overrides), layers)
     return LoadedScenario(scenario, path, text, tuple(overrides), tuple(chain))
 
 
