@@ -1,0 +1,334 @@
+"""Bad input, case by case: each gives exit 2 and one line naming the file, the place in it and what is allowed.
+
+Every case runs the real command-line entry point (``tvblf_cli.cli.main``, in-process to keep the table fast; the
+subprocess path is covered in tests/test_cli.py and at the end of this file) as ``tvblf validate FILE [overrides]``,
+which loads, merges, overrides and validates the scenario and checks the envelope against the initial state.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tvblf_cli.errors import ScenarioError
+from tvblf_cli.scenario import MAX_FILE_BYTES, MAX_YAML_NODES, load_scenario
+from tests.conftest import PAPER, ROOT
+
+ARTICLE = ROOT / "configs" / "article.yaml"
+
+
+def scen(extra: dict | None = None, name: str = "case", extends: bool = True) -> str:
+    """A valid one-second scenario extending the article preset, with ``extra`` merged in on top."""
+    body: dict = {"extends": str(ARTICLE)} if extends else {"controller": {"kind": "tvblf_nn"}}
+    body.update({"name": name, "duration": 1.0})
+    for key, value in (extra or {}).items():
+        if isinstance(value, dict) and isinstance(body.get(key), dict):
+            body[key] = {**body[key], **value}
+        else:
+            body[key] = value
+    return yaml.safe_dump(body, sort_keys=False)
+
+
+def _funnel(band: float) -> dict:
+    edge = {"initial": band, "final": band, "rate": 0.0}
+    return {"kind": "funnel", "below": edge, "above": edge}
+
+
+def _laughs(levels: int = 9) -> str:
+    lines = ['a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
+    for i in range(1, levels + 1):
+        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]")
+    return "\n".join(lines) + "\n" + scen(extends=False)
+
+
+def _disturbance_typo() -> tuple[dict, str]:
+    """A misspelt field in the first disturbance kind (a union inside a list), or the placeholder's refusal."""
+    from typing import get_args
+
+    from tvblf_cli.scenario import Scenario, _is_model, _kind_of, _leaves
+
+    (listed,) = _leaves(Scenario.model_fields["disturbances"].annotation)
+    kinds = [m for m in _leaves(get_args(listed)[0]) if _is_model(m)]
+    if not kinds:
+        return {"disturbances": [{"kind": "anything"}]}, "disturbances.0: "
+    model = kinds[0]
+    fld = next(n for n in model.model_fields if n != "kind")
+    return ({"disturbances": [{"kind": _kind_of(model), f"{fld}_": 1.0}]},
+            f"disturbances.0.{fld}_: unknown key; did you mean {fld!r}?")
+
+
+@dataclass
+class Case:
+    id: str
+    expected: str
+    text: str | bytes | None = None
+    """Contents of case.yaml (None: use the paper's fig1 scenario)."""
+    args: tuple[str, ...] = ()
+    """Overrides after the file."""
+    files: dict[str, str] = field(default_factory=dict)
+    """Further files beside case.yaml."""
+    in_file: str = "case.yaml"
+    """The file the message must name."""
+
+
+_dist_patch, _dist_expected = _disturbance_typo()
+
+CASES = [
+    # --- unknown keys, with "did you mean" at every level (unions and lists included)
+    Case("typo-top", "controler: unknown key; did you mean 'controller'?", scen({"controler": {}})),
+    Case("typo-controller", "controller.k22: unknown key; did you mean 'k2'?", scen({"controller": {"k22": 1}})),
+    Case("typo-controller-rbf", "controller.rbf.widht: unknown key; did you mean 'width'?",
+         scen({"controller": {"rbf": {"widht": 0.3}}})),
+    Case("typo-affine-edge", "envelope.lower.ofset: unknown key; did you mean 'offset'?",
+         scen({"envelope": {"lower": {"scale": 0.2, "ofset": -3.14}}})),
+    Case("typo-funnel", "envelope.belo: unknown key; did you mean 'below'?",
+         scen({"envelope": {"kind": "funnel", "belo": {}, "above": {}}})),
+    Case("typo-funnel-edge", "envelope.below.rat: unknown key; did you mean 'rate'?",
+         scen({"envelope": {**_funnel(0.5), "below": {"initial": 0.5, "final": 0.5, "rat": 0}}})),
+    Case("typo-trajectory", "trajectory.amplitud: unknown key; did you mean 'amplitude'?",
+         scen({"trajectory": {"amplitud": 1.0}})),
+    Case("typo-robot-initial", "robot.initial.qq: unknown key; did you mean 'q'?", scen({"robot": {"initial": {"qq": 0}}})),
+    Case("typo-simulation", "simulation.timestpe: unknown key; did you mean 'timestep'?",
+         scen({"simulation": {"timestpe": 0.001}})),
+    Case("typo-in-list-union", _dist_expected, scen(_dist_patch)),
+    Case("unknown-no-near-miss", "zzzz: unknown key (allowed: name, description, duration", scen({"zzzz": 1})),
+    Case("unknown-controller-kind", "controller.kind: unknown kind 'tvblf_n'; did you mean 'tvblf_nn'?",
+         scen({"controller": {"kind": "tvblf_n"}})),
+    Case("unknown-envelope-kind", "envelope.kind: unknown kind 'zzz' (allowed: affine, funnel)",
+         scen({"envelope": {"kind": "zzz"}})),
+    Case("missing-required", "duration: required field is missing", "name: x\ncontroller: {kind: tvblf_nn}\n"),
+    # --- wrong types
+    Case("gain-is-text", "controller.k2: expected one number or a list of 7 numbers (one per joint) (got 'fast')",
+         scen({"controller": {"k2": "fast"}})),
+    Case("gain-is-bool", "controller.k2: expected one number or a list of 7 numbers (one per joint) (got True)",
+         scen({"controller": {"k2": True}})),
+    Case("number-quoted", "duration: Input should be a valid number (got the string '10': quoted in YAML?)",
+         scen().replace("duration: 1.0", "duration: '10'")),
+    Case("name-is-number", "name: Input should be a valid string", scen({"name": 12})),
+    Case("section-is-scalar", "controller: expected a mapping (key: value pairs) (got 'tvblf_nn')",
+         scen({"controller": "tvblf_nn"})),
+    Case("literal-or-vector", "robot.armature: expected 'reflected' or 'none' or one number or a list of 7 numbers",
+         scen({"robot": {"armature": "lots"}})),
+    Case("bad-literal", "simulation.integrator: Input should be 'euler', 'implicitfast' or 'rk4' (got 'rk45')",
+         scen({"simulation": {"integrator": "rk45"}})),
+    Case("bad-list-item", "controller.rbf.inputs.2: Input should be 'q', 'dq'",
+         scen({"controller": {"rbf": {"inputs": ["q", "dq", "jerk"]}}})),
+    Case("bool-is-text", "robot.collisions: Input should be a valid boolean", scen({"robot": {"collisions": "maybe"}})),
+    Case("disturbances-not-list", "disturbances: Input should be a valid list", scen({"disturbances": {"a": 1}})),
+    # --- wrong list lengths (7 joints; 3 x 7 centres)
+    Case("w_bar-3-values", "controller.w_bar: must be one number or a list of 7 numbers (one per joint), got 3",
+         scen({"controller": {"w_bar": [1.0, 2.0, 3.0]}})),
+    Case("torque-limits-6", "robot.torque_limits: must be one number or a list of 7 numbers (one per joint), got 6",
+         scen({"robot": {"torque_limits": [1.0] * 6}})),
+    Case("initial-q-8", "robot.initial.q: must be one number or a list of 7 numbers (one per joint), got 8",
+         scen({"robot": {"initial": {"q": [0.0] * 8}}})),
+    Case("centres-2-rows", "controller.rbf: centers has 2 rows but inputs names 3 signals",
+         scen({"controller": {"rbf": {"centers": [[0.0] * 7] * 2}}})),
+    Case("centres-ragged", "controller.rbf: centers: every row must have the same number of columns",
+         scen({"controller": {"rbf": {"centers": [[0.0] * 6, [0.0] * 7, [0.0] * 7]}}})),
+    Case("centres-empty", "controller.rbf: centers must have at least one row and one column",
+         scen({"controller": {"rbf": {"centers": []}}})),
+    Case("list-item-wrong-type", "controller.k2.6: Input should be a valid number (got 'a')",
+         scen({"controller": {"k2": [1.0] * 6 + ["a"]}})),
+    # --- out-of-range values
+    Case("negative-inertia", "controller.w_bar: every value must be > 0, got -5",
+         scen({"controller": {"w_bar": [100.0, 250.0, 80.0, 10.0, 5.0, 5.0, -5.0]}})),
+    Case("negative-armature", "robot.armature: every value must be >= 0, got -1",
+         scen({"robot": {"armature": [-1.0] + [0.0] * 6}})),
+    Case("negative-width", "controller.rbf.width: Input should be greater than 0 (got -0.4)",
+         scen({"controller": {"rbf": {"width": -0.4}}})),
+    Case("negative-duration", "duration: Input should be greater than 0 (got -1.0)",
+         scen().replace("duration: 1.0", "duration: -1.0")),
+    Case("duration-below-step", "duration (0.0001 s) must be at least one simulation.timestep (0.001 s)",
+         scen().replace("duration: 1.0", "duration: 0.0001")),
+    Case("duration-inf", "duration: Input should be a finite number (got inf)",
+         scen().replace("duration: 1.0", "duration: .inf")),
+    Case("gain-nan", "controller.rbf.gamma: Input should be a finite number (got nan)",
+         scen().replace("duration: 1.0", "duration: 1.0\ncontroller: {rbf: {gamma: .nan}}")),
+    Case("duration-absurd", "physics steps; at most 1e+12 are allowed", scen().replace("duration: 1.0", "duration: 1.0e+12")),
+    Case("timestep-large", "simulation.timestep: Input should be less than or equal to 0.1",
+         scen({"simulation": {"timestep": 0.5}})),
+    Case("control-period-not-multiple", "control_period (0.0015 s) must be a whole multiple of timestep (0.001 s)",
+         scen({"simulation": {"control_period": 0.0015}})),
+    Case("control-period-below-step", "control_period (0.0005 s) must be a whole multiple of timestep",
+         scen({"simulation": {"control_period": 0.0005}})),
+    Case("funnel-negative-band", "envelope.below.initial: every value must be > 0, got -0.1",
+         scen({"envelope": {**_funnel(0.5), "below": {"initial": -0.1, "final": 0.1, "rate": 0.0}}})),
+    Case("envelope-excludes-initial-state", "robot.initial.q: joint1 starts at 0.5 rad, outside the envelope",
+         scen({"robot": {"initial": {"q": 0.5}}, "envelope": _funnel(0.1)})),
+    Case("envelope-excludes-reference", "envelope: k_a (reference minus lower edge) is",
+         scen({"envelope": {"lower": {"scale": 1.0, "offset": 0.1}}})),
+    Case("p-too-large", "controller.p: Input should be less than or equal to 8 (got 9)", scen({"controller": {"p": 9}})),
+    Case("log-every-zero", "simulation.log_every: Input should be greater than or equal to 1 (got 0)",
+         scen({"simulation": {"log_every": 0}})),
+    Case("seed-negative", "seed: Input should be greater than or equal to 0 (got -1)", scen({"seed": -1})),
+    Case("name-with-slash", "name: String should match pattern", scen({"name": "../evil"})),
+    # --- the file itself
+    Case("empty-file", "empty file, expected a YAML mapping", ""),
+    Case("only-comments", "empty file, expected a YAML mapping", "# nothing here\n"),
+    Case("top-level-list", "top level is a list, expected a mapping", "- a\n- b\n"),
+    Case("top-level-scalar", "top level is a str, expected a mapping", "hello\n"),
+    Case("binary", "binary file (contains NUL bytes)", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"),
+    Case("latin-1", "not UTF-8 text (byte 24)", "name: x\ndescription: caf\xe9\n".encode("latin-1")),
+    Case("yaml-unclosed", "line 2, column 1: YAML syntax error", "name: [unclosed\n"),
+    Case("yaml-bad-indent", "line 3, column 13: YAML syntax error: mapping values are not allowed",
+         "name: x\nduration: 1\n  controller: 3\n"),
+    Case("yaml-tab", "line 2, column 1: YAML syntax error: found a tab character", "name: x\n\tduration: 1\n"),
+    Case("yaml-two-documents", "line 2, column 1: YAML syntax error: but found another document", "a: 1\n---\nb: 2\n"),
+    Case("yaml-undefined-alias", "line 1, column 4: YAML syntax error: found undefined alias", "a: *nope\n"),
+    Case("tag-python-object", "line 1, column 7: tag not allowed",
+         "name: !!python/object/apply:os.system ['echo pwned']\n"),
+    Case("tag-python-name", "tag not allowed", "name: !!python/name:os.system\n"),
+    Case("tag-custom", "tag not allowed (could not determine a constructor for the tag '!foo')", "name: !foo x\n"),
+    Case("billion-laughs", f"document expands to more than {MAX_YAML_NODES} values", _laughs()),
+    Case("recursive-alias", "recursive structures are not allowed", "a: &a [1, *a]\n"),
+    Case("deep-nesting", "nested more than 32 levels deep", "a: " + "[" * 40 + "]" * 40 + "\n"),
+    Case("very-deep-nesting", "line 1, column", "a: " + "[" * 5000 + "]" * 5000 + "\n"),
+    Case("duplicate-key", "line 6, column 3: duplicate key 'k2' (first at line 5)",
+         f"extends: {ARTICLE}\nname: x\nduration: 1\ncontroller:\n  k2: 1\n  k2: 2\n"),
+    Case("too-large", f"scenario files are limited to {MAX_FILE_BYTES} bytes",
+         "# " + "x" * (MAX_FILE_BYTES + 10) + "\n"),
+    Case("unhashable-key", "line 1, column 3: found unhashable key", "? [a, b]\n: 1\n"),
+    Case("non-string-key", "1: Keys should be strings (got 1)", scen() + "1: 2\n"),
+    # --- extends
+    Case("extends-cycle", "extends: cycle", "extends: b.yaml\nname: a\n", files={"b.yaml": "extends: case.yaml\n"}, in_file="b.yaml"),
+    Case("extends-self", "extends: cycle", "extends: case.yaml\nname: a\n"),
+    Case("extends-missing", "extends: 'nowhere.yaml' not found (looked for ", "extends: nowhere.yaml\nname: a\n"),
+    Case("extends-not-a-path", "extends: expected a path or a list of paths", "extends: 3\nname: a\n"),
+    Case("extends-nul", "extends: 'a\\x00b' is not a usable path", 'extends: "a\\0b"\nname: a\n'),
+    Case("extends-too-deep", "extends: more than 16 levels", "extends: p0.yaml\nname: a\n",
+         files={f"p{i}.yaml": f"extends: p{i + 1}.yaml\n" for i in range(20)} | {"p20.yaml": "seed: 1\n"},
+         in_file="p14.yaml"),
+    Case("error-in-preset-names-preset", "controller.k22: unknown key; did you mean 'k2'?",
+         "extends: base.yaml\nname: a\nduration: 1\n",
+         files={"base.yaml": "controller: {kind: tvblf_nn, k22: 1}\n"}, in_file="base.yaml"),
+    Case("syntax-error-in-preset", "base.yaml: line 2, column 1: YAML syntax error: did not find expected node content", "extends: base.yaml\nname: a\n",
+         files={"base.yaml": "controller: [\n"}, in_file="base.yaml"),
+    # --- overrides
+    Case("override-no-equals", "override 'duration': expected key.path=value", None, ("duration",)),
+    Case("override-empty-key", "override '=3': empty key path", None, ("=3",)),
+    Case("override-empty-segment", "override 'controller..k2=1': empty key path", None, ("controller..k2=1",)),
+    Case("override-no-field", "controler: unknown key; did you mean 'controller'?", None, ("controler.k2=1",)),
+    Case("override-names-itself", "(set by override 'controller.k22=1')", None, ("controller.k22=1",)),
+    Case("override-unparsable", "override 'duration=[1,': value '[1,' is not valid YAML", None, ("duration=[1,",)),
+    Case("override-tag", "tag not allowed", None, ("duration=!!python/object/apply:os.system [ls]",)),
+    Case("override-into-value", "override 'duration.x=1': duration is a value (20.0), not a mapping", None,
+         ("duration.x=1",)),
+    Case("override-index-range", "controller.rbf.centers.5: list index must be an integer in 0..2", None,
+         ("controller.rbf.centers.5.0=1",)),
+    Case("override-bad-value", "controller.k2: expected one number or a list of 7 numbers (one per joint) (got 'abc')",
+         None, ("controller.k2=abc",)),
+]
+
+
+def _call_main(args: list[str], monkeypatch, capsys) -> tuple[int, str, str]:
+    from tvblf_cli import cli
+
+    monkeypatch.setattr(sys, "argv", ["tvblf", *args])
+    with pytest.raises(SystemExit) as info:
+        cli.main()
+    out = capsys.readouterr()
+    return info.value.code, out.out, out.err
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_scenario_input(case: Case, tmp_path: Path, monkeypatch, capsys):
+    for name, body in case.files.items():
+        (tmp_path / name).write_text(body)
+    if case.text is None:
+        target = PAPER / "fig1_tracking.yaml"
+    else:
+        target = tmp_path / "case.yaml"
+        (target.write_bytes if isinstance(case.text, bytes) else target.write_text)(case.text)
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _call_main(["validate", str(target), *case.args], monkeypatch, capsys)
+    lines = err.strip().splitlines()
+    assert code == 2, err
+    assert len(lines) == 1, err
+    assert "Traceback" not in err and out == ""
+    named = target if case.text is None or case.in_file == "case.yaml" else tmp_path / case.in_file
+    assert lines[0].startswith(f"tvblf: error: {named}") or lines[0].startswith(f"tvblf: error: {named.resolve()}")
+    assert case.expected in lines[0], lines[0]
+    assert list(tmp_path.glob("MUJOCO_LOG.TXT")) == []
+
+
+def test_alias_bomb_is_refused_fast(tmp_path):
+    """10^10 expanded strings from a 1 kB file: counted on the composed graph (each alias sized once), not expanded.
+
+    The bound is generous (expansion would take hours and exhaust memory); the measured time is well under 10 ms.
+    """
+    p = tmp_path / "bomb.yaml"
+    p.write_text(_laughs(levels=10))
+    started = time.perf_counter()
+    with pytest.raises(ScenarioError, match="expands to more than"):
+        load_scenario(p)
+    assert time.perf_counter() - started < 1.0
+
+
+def test_oversized_file_is_refused_before_reading(tmp_path):
+    """A sparse 10 GB file: refused by its size alone (reading it would take seconds and 10 GB of memory)."""
+    p = tmp_path / "huge.yaml"
+    with open(p, "wb") as fh:
+        fh.truncate(10 * 1024**3)
+    started = time.perf_counter()
+    with pytest.raises(ScenarioError, match="limited to"):
+        load_scenario(p)
+    assert time.perf_counter() - started < 1.0
+
+
+def test_large_valid_file_parses_in_bounded_time(tmp_path):
+    """Just under the size limit, a plain (alias-free) document is parsed, guarded and refused for its keys quickly.
+
+    About 1 MB of YAML; libyaml parses it in ~1-2 s on one core; 30 s bounds a loaded CI machine.
+    """
+    p = tmp_path / "big.yaml"
+    lines = [f"k{i}: [1.0, 2.0]" for i in range(50000)]
+    text = scen() + "\n".join(lines) + "\n"
+    assert len(text.encode()) < MAX_FILE_BYTES
+    p.write_text(text)
+    started = time.perf_counter()
+    with pytest.raises(ScenarioError, match="unknown key"):
+        load_scenario(p)
+    assert time.perf_counter() - started < 30.0
+
+
+def test_exponent_floats_are_numbers(tmp_path):
+    """YAML 1.1 reads 1e-3 and 1.0e12 as strings; the loader reads them as YAML 1.2 does: as numbers."""
+    p = tmp_path / "exp.yaml"
+    p.write_text(scen().replace("duration: 1.0", "duration: 2e0\ncontroller: {k2: 3E1, rbf: {sigma: 1e-2}}"))
+    s = load_scenario(p).scenario
+    assert (s.duration, s.controller.k2, s.controller.rbf.sigma) == (2.0, 30.0, 0.01)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root reads files regardless of their permissions")
+def test_unreadable_file(tmp_path, monkeypatch, capsys):
+    p = tmp_path / "secret.yaml"
+    p.write_text(scen())
+    p.chmod(0)
+    code, _, err = _call_main(["validate", str(p)], monkeypatch, capsys)
+    assert code == 2 and "cannot read" in err
+
+
+def test_directory_and_missing_file(tmp_path, monkeypatch, capsys):
+    code, _, err = _call_main(["validate", str(tmp_path)], monkeypatch, capsys)
+    assert code == 2 and f"{tmp_path}: is a directory" in err
+    code, _, err = _call_main(["validate", str(tmp_path / "nope.yaml")], monkeypatch, capsys)
+    assert code == 2 and "nope.yaml: no such file" in err
+
+
+def test_bad_scenario_writes_nothing(tmp_path, monkeypatch, capsys):
+    """`run` with a bad scenario (or one the envelope check refuses) leaves the output folder empty."""
+    bad = tmp_path / "bad.yaml"
+    out = tmp_path / "out"
+    for text in (scen({"controller": {"k22": 1}}, name="bad"),
+                 scen({"robot": {"initial": {"q": 0.5}}, "envelope": _funnel(0.1)}, name="bad")):
+        bad.write_text(text)
+        code, _, err = _call_main(["run", str(bad), "--out", str(out)], monkeypatch, capsys)
+        assert code == 2, err
+        assert not out.exists() or list(out.iterdir()) == []
