@@ -11,6 +11,7 @@ import sys
 
 import typer
 
+from tvblf_cli.commands import compare as _compare
 from tvblf_cli.commands import run as _run
 
 app = typer.Typer(
@@ -26,6 +27,7 @@ app = typer.Typer(
 app.command("run")(_run.run)
 app.command("validate")(_run.validate)
 app.command("schema")(_run.schema)
+app.command("compare")(_compare.compare)
 
 
 def _err(message: str) -> None:

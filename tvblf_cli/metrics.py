@@ -1,13 +1,52 @@
-"""Metrics computed from logs alone (formulas in docs/metrics.md).
+"""Metrics computed from logs alone (formulas and the reasons for them in docs/metrics.md).
 
-Every function takes arrays from a :class:`~tvblf_cli.logio.RunLog` and returns one value per joint.
+Every metric is one value per joint. :func:`all_metrics` is the aggregate API used by ``tvblf compare``,
+``tvblf reproduce`` and sweeps; its keys and units are listed in :data:`METRICS` and never change meaning.
+The building blocks (:func:`total_variation_rate`, :func:`hf_power`, :func:`zero_crossing_rate`, ...) take plain
+time-major arrays, so they are tested on synthetic signals with known answers.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from tvblf_cli.logio import RunLog
+
+
+@dataclass(frozen=True)
+class MetricInfo:
+    group: str
+    unit: str
+    text: str
+
+
+METRICS: dict[str, MetricInfo] = {
+    "rms_e1": MetricInfo("tracking", "rad", "RMS of e1 = q - q_d"),
+    "max_e1": MetricInfo("tracking", "rad", "max |e1|"),
+    "rms_de1": MetricInfo("tracking", "rad/s", "RMS of de1 = dq - dq_d"),
+    "min_margin": MetricInfo("constraint", "rad", "min distance of q to the nearer envelope edge (< 0: violated)"),
+    "violations": MetricInfo("constraint", "count", "number of separate intervals with q outside the envelope"),
+    "violation_time": MetricInfo("constraint", "s", "total time with q outside the envelope"),
+    "tv_tau": MetricInfo("chattering", "N m/s", "total variation of the applied torque per second"),
+    "hf_tau": MetricInfo("chattering", "(N m)^2", "mean-square torque above the cut-off frequency"),
+    "hf_ddq": MetricInfo("chattering", "(rad/s^2)^2", "mean-square joint acceleration above the cut-off frequency"),
+    "zcr_dde1": MetricInfo("chattering", "1/s", "sign changes per second of the acceleration error ddq - ddq_d"),
+    "effort": MetricInfo("effort", "N^2 m^2 s", "integral of tau^2 dt"),
+    "peak_tau": MetricInfo("effort", "N m", "max |tau|"),
+    "sat_fraction": MetricInfo("effort", "1", "fraction of time with |tau| at the torque limit"),
+    "rms_n_err": MetricInfo("estimation", "N m", "RMS of n_hat - n_true (NaN for laws without an estimate)"),
+    "rms_n_true": MetricInfo("estimation", "N m", "RMS of n_true, the scale rms_n_err is judged against"),
+}
+"""Every key of :func:`all_metrics`, in display order, with its group, unit and one-line meaning."""
+
+CONSTRAINT_METRICS = ("min_margin", "violations", "violation_time")
+"""Computed over the whole log; every other metric over t >= after."""
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Windows and basic signals
 
 
 def window(log: RunLog, after: float = 0.0, until: float | None = None) -> np.ndarray:
@@ -19,9 +58,25 @@ def window(log: RunLog, after: float = 0.0, until: float | None = None) -> np.nd
     return mask
 
 
+def restrict(log: RunLog, start: float, end: float | None = None) -> RunLog:
+    """A copy of ``log`` holding only the rows with start <= t <= end (attributes shared)."""
+    mask = window(log, start, end)
+    return RunLog(log.path, log.attrs, {k: v[mask] for k, v in log.data.items()}, log.dataset_attrs)
+
+
 def position_error(log: RunLog) -> np.ndarray:
     """e1 = q - q_d, (T, n) in rad."""
     return log["state/q"] - log["reference/q"]
+
+
+def velocity_error(log: RunLog) -> np.ndarray:
+    """de1 = dq - dq_d, (T, n) in rad/s."""
+    return log["state/dq"] - log["reference/dq"]
+
+
+def acceleration_error(log: RunLog) -> np.ndarray:
+    """dde1 = ddq - ddq_d, (T, n) in rad/s^2."""
+    return log["state/ddq"] - log["reference/ddq"]
 
 
 def rms(x: np.ndarray) -> np.ndarray:
@@ -37,10 +92,107 @@ def max_abs(x: np.ndarray) -> np.ndarray:
     return np.max(np.abs(x), axis=0)
 
 
+def sample_period(t: np.ndarray) -> float:
+    """The log's row spacing (s): the median time step, NaN with fewer than two rows."""
+    if len(t) < 2:
+        return float("nan")
+    return float(np.median(np.diff(t)))
+
+
 def constraint_margin(log: RunLog) -> np.ndarray:
     """Signed distance of q to the nearer envelope edge, (T, n) in rad: negative means the constraint is violated."""
     q = log["state/q"]
     return np.minimum(q - log["envelope/lower"], log["envelope/upper"] - q)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Signal metrics on (T, n) arrays sampled every dt seconds
+
+
+def violation_stats(margin: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(number of separate violation intervals, total violated time) per column of a (T, n) margin."""
+    bad = margin < 0.0
+    if bad.shape[0] == 0:
+        nan = np.full(bad.shape[1:], np.nan)
+        return nan, nan
+    starts = bad[0].astype(np.int64) + np.sum(bad[1:] & ~bad[:-1], axis=0)
+    return starts.astype(np.float64), np.sum(bad, axis=0) * dt
+
+
+def total_variation_rate(x: np.ndarray, dt: float) -> np.ndarray:
+    """sum_k |x[k+1] - x[k]| / ((T - 1) dt): how far the signal travels per second (units of x per s)."""
+    if x.shape[0] < 2:
+        return np.full(x.shape[1:], np.nan)
+    return np.sum(np.abs(np.diff(x, axis=0)), axis=0) / ((x.shape[0] - 1) * dt)
+
+
+def detrend(x: np.ndarray) -> np.ndarray:
+    """x minus its least-squares straight line, per column."""
+    T = x.shape[0]
+    s = np.arange(T, dtype=np.float64) - (T - 1) / 2.0
+    mean = x.mean(axis=0)
+    slope = (s @ (x - mean)) / max(float(s @ s), 1e-300)
+    return x - mean - np.outer(s, slope)
+
+
+def power_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided power spectrum of the detrended, Hann-windowed signal: (frequencies in Hz, (F, n) power).
+
+    Normalised so that the powers sum to the signal's mean square (Parseval), corrected for the window's mean
+    square: a stationary tone of amplitude A contributes A^2/2, wherever it falls between the bins.
+    """
+    T = x.shape[0]
+    w = np.hanning(T) if T > 2 else np.ones(T)
+    y = detrend(x) * w[:, None]
+    Y = np.fft.rfft(y, axis=0)
+    f = np.fft.rfftfreq(T, dt)
+    weight = np.full(len(f), 2.0)
+    weight[0] = 1.0
+    if T % 2 == 0:
+        weight[-1] = 1.0
+    P = weight[:, None] * np.abs(Y) ** 2 / (T * T * np.mean(w * w))
+    return f, P
+
+
+def hf_power(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
+    """Mean-square power of x above cutoff_hz (units of x squared), from :func:`power_spectrum`."""
+    if x.shape[0] < 4:
+        return np.full(x.shape[1:], np.nan)
+    f, P = power_spectrum(x, dt)
+    return np.sum(P[f > cutoff_hz], axis=0)
+
+
+def zero_crossing_rate(x: np.ndarray, dt: float) -> np.ndarray:
+    """Sign changes per second, per column. Exact zeros are skipped (a touch of zero is not a crossing)."""
+    T = x.shape[0]
+    out = np.full(x.shape[1:], np.nan)
+    if T < 2:
+        return out
+    duration = (T - 1) * dt
+    for j in range(x.shape[1]):
+        s = np.sign(x[:, j])
+        s = s[s != 0]
+        out[j] = np.count_nonzero(s[1:] != s[:-1]) / duration
+    return out
+
+
+def effort(tau: np.ndarray, dt: float) -> np.ndarray:
+    """sum_k tau_k^2 dt: the integral of tau^2 for a zero-order-held torque logged every dt."""
+    return np.sum(np.square(tau), axis=0) * dt
+
+
+def saturation_fraction(tau: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Fraction of samples with |tau| at (or beyond) its limit; 0 for unlimited joints."""
+    if tau.shape[0] == 0:
+        return np.full(tau.shape[1:], np.nan)
+    lim = np.asarray(limits, dtype=np.float64)
+    at = np.abs(tau) >= lim * (1.0 - 1e-12)
+    at &= np.isfinite(lim)
+    return np.mean(at, axis=0)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Aggregates
 
 
 def run_summary(log: RunLog, after: float = 1.0) -> dict[str, np.ndarray]:
@@ -53,3 +205,51 @@ def run_summary(log: RunLog, after: float = 1.0) -> dict[str, np.ndarray]:
         "min_margin": np.min(constraint_margin(log), axis=0) if len(log.time) else np.full(e1.shape[1], np.nan),
         "max_tau": max_abs(log["control/tau"]),
     }
+
+
+def torque_limits(log: RunLog) -> np.ndarray:
+    """The per-joint torque limits the run clipped to (log attribute ``torque_limits``; +inf if absent)."""
+    n = log["control/tau"].shape[1]
+    raw = log.attrs.get("torque_limits")
+    if raw is None:
+        return np.full(n, np.inf)
+    return np.broadcast_to(np.asarray(raw, dtype=np.float64), (n,)).copy()
+
+
+def all_metrics(log: RunLog, after: float = 1.0, cutoff_hz: float = 10.0) -> dict[str, np.ndarray]:
+    """Every metric of :data:`METRICS`, each of shape (n_joints,).
+
+    The constraint metrics cover the whole log; all others the rows with t >= ``after`` (the steady state: the
+    initial transient would dominate them). Chattering uses ``cutoff_hz`` as the edge of "high frequency".
+    A metric with no rows to work on is NaN.
+    """
+    t_all = log.time
+    dt = sample_period(t_all)
+    margin = constraint_margin(log)
+    n = margin.shape[1]
+    count, duration = violation_stats(margin, dt)
+    out: dict[str, np.ndarray] = {
+        "min_margin": np.min(margin, axis=0) if margin.shape[0] else np.full(n, np.nan),
+        "violations": count,
+        "violation_time": duration,
+    }
+    mask = window(log, after)
+    e1 = position_error(log)[mask]
+    de1 = velocity_error(log)[mask]
+    tau = log["control/tau"][mask]
+    nan = np.full(n, np.nan)
+    empty = e1.shape[0] == 0
+    out["rms_e1"] = rms(e1)
+    out["max_e1"] = max_abs(e1)
+    out["rms_de1"] = rms(de1)
+    out["tv_tau"] = total_variation_rate(tau, dt)
+    out["hf_tau"] = hf_power(tau, dt, cutoff_hz)
+    out["hf_ddq"] = hf_power(log["state/ddq"][mask], dt, cutoff_hz)
+    out["zcr_dde1"] = zero_crossing_rate(acceleration_error(log)[mask], dt)
+    out["effort"] = nan.copy() if empty else effort(tau, dt)
+    out["peak_tau"] = max_abs(tau)
+    out["sat_fraction"] = saturation_fraction(tau, torque_limits(log))
+    n_true = log["estimate/n_true"][mask]
+    out["rms_n_err"] = rms(log["estimate/n_hat"][mask] - n_true)
+    out["rms_n_true"] = rms(n_true)
+    return {name: np.asarray(out[name], dtype=np.float64) for name in METRICS}

@@ -33,6 +33,7 @@ MJ_MULM = 5
 MJ_JACSITE = 6
 MJ_FWDPOSITION = 7
 MJ_FWDVELOCITY = 8
+MJ_INVERSE = 9
 _NAMES = (
     "mj_step",
     "mj_step1",
@@ -43,6 +44,7 @@ _NAMES = (
     "mj_jacSite",
     "mj_fwdPosition",
     "mj_fwdVelocity",
+    "mj_inverse",
 )
 
 
@@ -128,3 +130,22 @@ def call_md_p_p_i(typingctx, fn, m, d, a, b, idx):  # type: ignore[no-untyped-de
         return context.get_dummy_value()
 
     return sig, codegen
+
+
+@intrinsic
+def float_ptr(typingctx, addr):  # type: ignore[no-untyped-def]
+    """An int64 address as a ``double*``, so that ``numba.carray(float_ptr(addr), n)`` views C memory (an mjData
+    array) without copying or allocating. The address is a run-time value, so compiled code stays cacheable."""
+    sig = types.CPointer(types.float64)(types.int64)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return sig, codegen
+
+
+def array_address(array: np.ndarray) -> int:
+    """The address of a C-contiguous float64 array's first element (e.g. ``data.qpos`` of an MjData)."""
+    if array.dtype != np.float64 or not array.flags.c_contiguous:
+        raise ValueError("array_address needs a C-contiguous float64 array")
+    return int(array.ctypes.data)

@@ -12,7 +12,7 @@ from typing import Callable
 
 from pydantic import BaseModel
 
-from tvblf_cli.controllers import tvblf_nn
+from tvblf_cli.controllers import computed_torque, nn, pd, smc, tvblf_nn
 from tvblf_cli.controllers.base import PackedController
 
 
@@ -29,6 +29,16 @@ REGISTRY: dict[str, ControllerEntry] = {
         tvblf_nn.TvblfNnConfig, tvblf_nn.pack, tvblf_nn.KIND_ID,
         "the article's TVBLF neural-network adaptive law (corrected, see docs/paper.md)",
     ),
+    "nn": ControllerEntry(
+        nn.NnConfig, nn.pack, nn.KIND_ID,
+        "the unconstrained NN baseline: the article's law with a quadratic Lyapunov function (Fig. 2)",
+    ),
+    "pd": ControllerEntry(pd.PdConfig, pd.pack, pd.KIND_ID, "PD with gravity compensation from the controller's model"),
+    "computed_torque": ControllerEntry(
+        computed_torque.ComputedTorqueConfig, computed_torque.pack, computed_torque.KIND_ID,
+        "inverse dynamics (M v + C dq + G) on a model that may differ from the plant",
+    ),
+    "smc": ControllerEntry(smc.SmcConfig, smc.pack, smc.KIND_ID, "sliding-mode control with a boundary layer"),
 }
 
 

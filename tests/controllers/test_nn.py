@@ -1,0 +1,85 @@
+"""The unconstrained NN baseline: its law written out in numpy, its independence from the envelope, and the
+pieces it shares with the article's law."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tvblf_cli.controllers import nn, tvblf_nn
+from tvblf_cli.controllers.nn import NnConfig
+
+
+def _call(compute, packed, S, q, dq, ddq, qd, dqd, ddqd, env):
+    tau, nhat = np.zeros(7), np.zeros(7)
+    aux = np.zeros((len(packed.aux_names), 7))
+    compute(packed.params, packed.matrix, packed.iparams, S, 0.0, 1e-3, q, dq, ddq, qd, dqd, ddqd, env, 0, 0,
+            np.zeros(10, dtype=np.int64), tau, nhat, aux)
+    return tau, nhat, aux
+
+
+def _random_inputs(seed):
+    rng = np.random.default_rng(seed)
+    signals = [rng.uniform(-1, 1, 7) for _ in range(6)]
+    env = np.vstack([rng.uniform(2, 3, 7), rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7),
+                     rng.uniform(2, 3, 7), rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)])
+    return signals, env
+
+
+def test_torque_and_adaptation_match_the_written_law():
+    """tau = W_bar (dalpha - K2 e2 - e1 - k3 sat(r) + f_hat), alpha = dqd - k1 e1, and one sigma-modified step."""
+    cfg = NnConfig(k1=[4, 5, 6, 4, 3, 2, 1], k2=[30, 20, 10, 5, 4, 3, 2], k3=0.7, lam=3.0, sat_width=0.5)
+    packed = nn.pack(cfg)
+    S = np.full((7, 7), 0.1)
+    (q, dq, ddq, qd, dqd, ddqd), env = _random_inputs(5)
+    S_after = S.copy()
+    tau, nhat, aux = _call(nn.compute, packed, S_after, q, dq, ddq, qd, dqd, ddqd, env)
+    w_bar = np.array([100, 250, 80, 10, 5, 5, 5.0])
+    k1 = np.array([4, 5, 6, 4, 3, 2, 1.0])
+    k2 = np.array([30, 20, 10, 5, 4, 3, 2.0])
+    e1, de1 = q - qd, dq - dqd
+    alpha = dqd - k1 * e1
+    dalpha = -k1 * de1 + ddqd
+    e2 = dq - alpha
+    sat = np.clip((3.0 * e1 + de1) / 0.5, -1, 1)
+    c = np.array([-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5])
+    h = np.exp(-((q[:, None] - c) ** 2 + (dq[:, None] - c) ** 2 + (ddq[:, None] - c) ** 2) / (2 * 0.4 ** 2))
+    f_hat = (S * h).sum(axis=1)
+    np.testing.assert_allclose(tau, w_bar * (dalpha - k2 * e2 - e1 - 0.7 * sat + f_hat), rtol=1e-12)
+    np.testing.assert_allclose(nhat, w_bar * f_hat, rtol=1e-12)
+    np.testing.assert_allclose(aux, np.vstack([alpha, dalpha, e2]), rtol=1e-12)
+    np.testing.assert_allclose(S_after, S - 5.0 * 1e-3 * (h * e2[:, None] + 0.01 * S), rtol=1e-13)
+
+
+def test_the_envelope_does_not_enter_the_law():
+    packed = nn.pack(NnConfig())
+    (q, dq, ddq, qd, dqd, ddqd), env = _random_inputs(9)
+    tau1, _, _ = _call(nn.compute, packed, np.zeros((7, 7)), q, dq, ddq, qd, dqd, ddqd, env)
+    tau2, _, _ = _call(nn.compute, packed, np.zeros((7, 7)), q, dq, ddq, qd, dqd, ddqd, env * 3.0 + 1.0)
+    np.testing.assert_array_equal(tau1, tau2)
+
+
+def test_differs_from_the_articles_law_only_by_the_barrier_terms():
+    """With the same gains, tau_tvblf - tau_nn = W_bar (dalpha_tvblf - dalpha_nn - K2 (e2_tvblf - e2_nn) - A + e1):
+    the two laws share the network and every other term (here with the network's weights nonzero)."""
+    (q, dq, ddq, qd, dqd, ddqd), env = _random_inputs(13)
+    S = np.full((7, 7), 0.3)
+    p_nn = nn.pack(NnConfig())
+    p_tv = tvblf_nn.pack(tvblf_nn.TvblfNnConfig())
+    tau_nn, nhat_nn, aux_nn = _call(nn.compute, p_nn, S.copy(), q, dq, ddq, qd, dqd, ddqd, env)
+    tau_tv, nhat_tv, aux_tv = _call(tvblf_nn.compute, p_tv, S.copy(), q, dq, ddq, qd, dqd, ddqd, env)
+    w_bar = np.array([100, 250, 80, 10, 5, 5, 5.0])
+    e1 = q - qd
+    expected = w_bar * ((aux_tv[1] - aux_nn[1]) - 30.0 * (aux_tv[2] - aux_nn[2]) - aux_tv[3] + e1)
+    np.testing.assert_allclose(tau_tv - tau_nn, expected, rtol=1e-9, atol=1e-9 * np.abs(tau_tv).max())
+    # the network sees q, dq, ddq, so its output is the same in both laws
+    np.testing.assert_allclose(nhat_nn, nhat_tv, rtol=1e-14)
+
+
+def test_config_rejects_barrier_only_keys():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError):
+        NnConfig(beta=0.5)
+    with pytest.raises(ValidationError):
+        NnConfig(p=2)

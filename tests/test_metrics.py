@@ -1,0 +1,149 @@
+"""Metric functions on synthetic signals with known answers, and all_metrics on a synthetic log."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tvblf_cli import metrics
+from tvblf_cli.logio import REQUIRED_DATASETS, RunLog
+
+DT = 1e-3
+
+
+def _t(duration, dt=DT):
+    return np.arange(int(round(duration / dt)) + 1) * dt
+
+
+def test_rms_of_a_pure_sine_over_whole_periods():
+    t = _t(2.0)[:-1]  # 2000 samples = 10 whole periods of 5 Hz
+    x = 3.0 * np.sin(2 * np.pi * 5.0 * t + 0.3)
+    assert metrics.rms(x[:, None])[0] == pytest.approx(3.0 / np.sqrt(2), rel=1e-12)
+    # the sampled peak misses the true one by at most half a sample: 1 - cos(2 pi 5 Hz dt / 2) = 1.2e-4
+    assert metrics.max_abs(x[:, None])[0] == pytest.approx(3.0, rel=1.3e-4)
+
+
+def test_total_variation_of_a_square_wave():
+    """+-A switching every 100 samples for 2 s: 20 jumps of 2A, i.e. 4 A f per second with f = 5 Hz."""
+    k = np.arange(2001)
+    A = 2.5
+    x = np.where((k // 100) % 2 == 0, A, -A).astype(float)
+    assert metrics.total_variation_rate(x[:, None], DT)[0] == pytest.approx(4 * A * 5.0, rel=1e-12)
+    # a constant has none, a ramp travels exactly its slope per second
+    assert metrics.total_variation_rate(np.ones((100, 1)), DT)[0] == 0.0
+    assert metrics.total_variation_rate((7.0 * _t(1.0))[:, None], DT)[0] == pytest.approx(7.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("freq", [37.3, 120.0, 400.1])
+def test_tone_above_the_cutoff_keeps_its_power(freq):
+    """A stationary tone of amplitude A has mean square A^2/2; the window correction keeps that between bins."""
+    t = _t(19.0)
+    A = 0.7
+    x = A * np.sin(2 * np.pi * freq * t + 1.0)
+    assert metrics.hf_power(x[:, None], DT, 10.0)[0] == pytest.approx(A ** 2 / 2, rel=1e-3)
+
+
+@pytest.mark.parametrize("freq", [0.159, 2.0, 7.3])
+def test_tone_below_the_cutoff_contributes_nothing(freq):
+    """The Hann window's leakage falls as 1/f^3: a loud tone 3 Hz or more below the cut-off leaks < 1e-9 of its power."""
+    t = _t(19.0)
+    A = 50.0
+    x = A * np.sin(2 * np.pi * freq * t + 0.4)
+    assert metrics.hf_power(x[:, None], DT, 10.0)[0] < 1e-9 * A ** 2 / 2
+
+
+def test_small_high_tone_under_a_large_slow_signal_and_a_trend():
+    """The tracking torque (large, slow, with an offset and a drift) must not mask a small chattering tone."""
+    t = _t(19.0)
+    x = 60.0 * np.sin(t) + 5.0 + 2.0 * t + 0.1 * np.sin(2 * np.pi * 50.0 * t)
+    assert metrics.hf_power(x[:, None], DT, 10.0)[0] == pytest.approx(0.1 ** 2 / 2, rel=2e-3)
+
+
+def test_power_spectrum_obeys_parseval_for_a_stationary_signal():
+    t = _t(10.0)
+    x = 1.5 * np.sin(2 * np.pi * 3.1 * t) + 0.5 * np.sin(2 * np.pi * 77.7 * t)
+    f, P = metrics.power_spectrum(x[:, None], DT)
+    assert 499.9 < f[-1] <= 500.0  # up to the Nyquist frequency of 1 kHz sampling
+    assert P.sum() == pytest.approx((1.5 ** 2 + 0.5 ** 2) / 2, rel=1e-3)
+
+
+def test_zero_crossing_rate():
+    t = _t(10.0)
+    # a 3 Hz sine changes sign 6 times a second (60 times in 10 s, +-1 at the ends)
+    zc = metrics.zero_crossing_rate(np.sin(2 * np.pi * 3.0 * t + 0.1)[:, None], DT)[0]
+    assert abs(zc * 10.0 - 60) <= 1
+    # alternating signs: every sample, 1/dt per second
+    alt = np.where(np.arange(1001) % 2 == 0, 1.0, -1.0)
+    assert metrics.zero_crossing_rate(alt[:, None], DT)[0] == pytest.approx(1000.0)
+    # touching zero is not crossing it
+    touch = np.array([1.0, 0.0, 1.0, 0.0, 0.0, 1.0])
+    assert metrics.zero_crossing_rate(touch[:, None], DT)[0] == 0.0
+
+
+def test_effort_saturation_and_violations():
+    tau = np.full((1000, 2), 3.0)
+    assert metrics.effort(tau, DT)[0] == pytest.approx(9.0 * 1.0)  # 1000 samples of 1 ms held at 3 N m
+    tau[:250, 0] = -10.0
+    np.testing.assert_allclose(metrics.saturation_fraction(tau, np.array([10.0, np.inf])), [0.25, 0.0])
+    margin = np.ones((100, 2))
+    margin[10:20, 0] = -0.1
+    margin[50:55, 0] = -0.2
+    margin[0:3, 1] = -1.0
+    count, duration = metrics.violation_stats(margin, DT)
+    np.testing.assert_array_equal(count, [2, 1])
+    np.testing.assert_allclose(duration, [15 * DT, 3 * DT])
+
+
+def _synthetic_log(T=4001, n=2, dt=DT):
+    t = np.arange(T) * dt
+    qd = np.sin(t)[:, None] * np.ones(n)
+    e = np.where(t < 1.0, 0.5, 0.01 * np.sin(2 * np.pi * t))[:, None] * np.ones(n)
+    data = {name: np.zeros((T, n)) for name in REQUIRED_DATASETS if name != "time"}
+    data["time"] = t
+    data["reference/q"] = qd
+    data["state/q"] = qd + e
+    data["envelope/lower"] = qd - 0.4  # violated while e = 0.5 (t < 1), never after
+    data["envelope/upper"] = qd + 0.4
+    data["control/tau"] = np.full((T, n), 2.0)
+    data["estimate/n_true"] = np.full((T, n), 3.0)
+    data["estimate/n_hat"] = np.full((T, n), 2.0)
+    attrs = {"torque_limits": np.array([2.0, 5.0]), "scenario_name": "synthetic"}
+    return RunLog(Path("synthetic.h5"), attrs, data)
+
+
+def test_all_metrics_keys_shapes_and_windows():
+    log = _synthetic_log()
+    m = metrics.all_metrics(log, after=1.0)
+    assert list(m) == list(metrics.METRICS)
+    assert all(v.shape == (2,) for v in m.values())
+    # tracking after 1 s sees only the 0.01 rad sine over 3 whole periods
+    np.testing.assert_allclose(m["rms_e1"], 0.01 / np.sqrt(2), rtol=1e-3)
+    # the constraint metrics see the whole run: one violation of 1 s (rows t < 1), margin -0.1
+    np.testing.assert_allclose(m["min_margin"], -0.1)
+    np.testing.assert_array_equal(m["violations"], [1, 1])
+    np.testing.assert_allclose(m["violation_time"], 1.0, rtol=1e-12)
+    np.testing.assert_allclose(m["sat_fraction"], [1.0, 0.0])
+    np.testing.assert_allclose(m["rms_n_err"], 1.0)
+    np.testing.assert_allclose(m["rms_n_true"], 3.0)
+    np.testing.assert_allclose(m["effort"], 4.0 * 3001 * DT)
+    assert np.all(m["tv_tau"] == 0.0) and np.all(m["hf_tau"] < 1e-20)
+
+
+def test_all_metrics_on_an_empty_window_is_nan_not_an_error():
+    m = metrics.all_metrics(_synthetic_log(), after=100.0)
+    assert np.all(np.isnan(m["rms_e1"])) and np.all(np.isnan(m["effort"]))
+    assert np.all(np.isfinite(m["min_margin"]))
+
+
+def test_nan_estimate_gives_nan_estimation_metrics():
+    log = _synthetic_log()
+    log.data["estimate/n_hat"][:] = np.nan
+    assert np.all(np.isnan(metrics.all_metrics(log)["rms_n_err"]))
+
+
+def test_restrict_keeps_the_span():
+    log = metrics.restrict(_synthetic_log(), 0.5, 1.5)
+    assert log.time[0] == pytest.approx(0.5) and log.time[-1] == pytest.approx(1.5)
+    assert all(len(v) == len(log.time) for v in log.data.values())

@@ -1,0 +1,42 @@
+"""`tvblf compare`: per-joint metrics of run logs, each run as a ratio to a baseline (docs/metrics.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+
+def compare(
+    baseline: Annotated[Path, typer.Argument(help="Baseline run log (.h5); ratios are to this run",
+                                             show_default=False)],
+    runs: Annotated[list[Path], typer.Argument(help="Run logs to compare with the baseline", show_default=False)],
+    after: Annotated[float, typer.Option("--after", help="Start of the steady-state window (s): tracking, "
+                                         "chattering, effort and estimation use t >= AFTER")] = 1.0,
+    cutoff: Annotated[float, typer.Option("--cutoff", help="Cut-off frequency of the high-frequency chattering "
+                                          "powers (Hz)")] = 10.0,
+    json_out: Annotated[Optional[Path], typer.Option("--json", help="Also write the comparison as JSON here",
+                                                     show_default=False)] = None,
+    csv_out: Annotated[Optional[Path], typer.Option("--csv", help="Also write the comparison as CSV (one row per "
+                                                    "run, metric and joint) here", show_default=False)] = None,
+) -> None:
+    """Compare RUNS with BASELINE: tracking, constraint, chattering, effort and estimation metrics per joint."""
+    from tvblf_cli import compare as cmp
+
+    for path, option in ((json_out, "--json"), (csv_out, "--csv")):
+        if path is not None:
+            cmp.check_output_path(path, option)
+    result = cmp.compare(baseline, runs, after=after, cutoff_hz=cutoff)
+    texts = []
+    if json_out is not None:
+        import json
+
+        texts.append((json_out, json.dumps(result.to_json(), indent=2) + "\n"))
+    if csv_out is not None:
+        texts.append((csv_out, result.to_csv()))
+    for path, text in texts:
+        cmp.write_atomic(path, text)
+    typer.echo(cmp.format_table(result), nl=False)
+    for path, _ in texts:
+        typer.echo(f"wrote {path}")

@@ -1,0 +1,254 @@
+"""``tvblf compare``: the metrics of several run logs side by side, each run as a ratio to a baseline.
+
+Everything comes from the logs (:func:`tvblf_cli.metrics.all_metrics`). Logs that cover different time spans are
+all cut to their common span first; logs on different time grids keep their own samples; logs of different
+trajectories are compared anyway. Each of these is said in the output (``notes``), never silently.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from tvblf_cli import metrics
+from tvblf_cli.errors import LogFormatError, OutputError, TvblfError
+from tvblf_cli.logio import RunLog, read_log
+
+
+@dataclass
+class RunEntry:
+    file: str
+    scenario: str
+    controller: str
+    status: str
+    metrics: dict[str, np.ndarray]
+    ratio: dict[str, np.ndarray]
+
+
+@dataclass
+class Comparison:
+    baseline: str
+    after: float
+    cutoff_hz: float
+    span: tuple[float, float]
+    joints: list[str]
+    runs: list[RunEntry]
+    """The baseline first, then the other runs in the order given."""
+    notes: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "baseline": self.baseline,
+            "after": self.after,
+            "cutoff_hz": self.cutoff_hz,
+            "span": list(self.span),
+            "joints": self.joints,
+            "notes": self.notes,
+            "units": {name: info.unit for name, info in metrics.METRICS.items()},
+            "runs": [
+                {"file": r.file, "scenario": r.scenario, "controller": r.controller, "status": r.status,
+                 "metrics": {k: _json_list(v) for k, v in r.metrics.items()},
+                 "ratio_to_baseline": {k: _json_list(v) for k, v in r.ratio.items()}}
+                for r in self.runs
+            ],
+        }
+
+    def to_csv(self) -> str:
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["file", "scenario", "controller", "metric", "unit", "joint", "value", "ratio_to_baseline"])
+        for r in self.runs:
+            for name, values in r.metrics.items():
+                for j, joint in enumerate(self.joints):
+                    w.writerow([r.file, r.scenario, r.controller, name, metrics.METRICS[name].unit, joint,
+                                _csv_num(values[j]), _csv_num(r.ratio[name][j])])
+        return buf.getvalue()
+
+
+def _json_list(values: np.ndarray) -> list[float | None]:
+    return [float(v) if math.isfinite(v) else None for v in np.asarray(values, dtype=float)]
+
+
+def _csv_num(v: float) -> str:
+    return repr(float(v)) if math.isfinite(v) else ""
+
+
+def ratio(value: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """value / base per joint; 1 where both are 0, inf where only the baseline is 0, NaN where either is NaN."""
+    value = np.asarray(value, dtype=float)
+    base = np.asarray(base, dtype=float)
+    out = np.full(value.shape, np.nan)
+    ok = np.isfinite(value) & np.isfinite(base)
+    nz = ok & (base != 0)
+    out[nz] = value[nz] / base[nz]
+    both0 = ok & (base == 0) & (value == 0)
+    out[both0] = 1.0
+    only_base0 = ok & (base == 0) & (value != 0)
+    out[only_base0] = np.inf * np.sign(value[only_base0])
+    return out
+
+
+def _trajectory_text(log: RunLog) -> str:
+    import yaml
+
+    try:
+        data = yaml.safe_load(str(log.attrs.get("scenario_yaml", "")))
+    except yaml.YAMLError:
+        return ""
+    if not isinstance(data, dict):
+        return ""
+    return json.dumps(data.get("trajectory"), sort_keys=True)
+
+
+def compare(baseline: str | Path, runs: Sequence[str | Path], after: float = 1.0,
+            cutoff_hz: float = 10.0) -> Comparison:
+    """Read the logs (refusing non-tvblf files), cut them to their common span and compute every metric."""
+    if not math.isfinite(after) or after < 0:
+        raise TvblfError(f"--after: must be a finite number of seconds >= 0, got {after:g}")
+    if not math.isfinite(cutoff_hz) or cutoff_hz <= 0:
+        raise TvblfError(f"--cutoff: must be a positive frequency in Hz, got {cutoff_hz:g}")
+    paths = [Path(baseline), *map(Path, runs)]
+    logs = [read_log(p) for p in paths]
+    n_joints = {log["state/q"].shape[1] for log in logs}
+    if len(n_joints) != 1:
+        raise LogFormatError("logs have different numbers of joints: " + ", ".join(
+            f"{p} ({log['state/q'].shape[1]})" for p, log in zip(paths, logs)))
+    for p, log in zip(paths, logs):
+        if len(log.time) < 2:
+            raise LogFormatError(f"{p}: the log has {len(log.time)} rows; at least 2 are needed for metrics")
+    starts = [float(log.time[0]) for log in logs]
+    ends = [float(log.time[-1]) for log in logs]
+    t0, t1 = max(starts), min(ends)
+    notes: list[str] = []
+    if t1 < max(t0, after):
+        raise TvblfError(
+            f"no common time span after --after {after:g} s: the logs overlap on t in [{t0:g}, {t1:g}] s"
+        )
+    if len({round(s, 9) for s in starts}) > 1 or len({round(e, 9) for e in ends}) > 1:
+        notes.append(f"the logs cover different time spans; every metric is computed on their common span "
+                     f"t in [{t0:g}, {t1:g}] s")
+    periods = [metrics.sample_period(log.time) for log in logs]
+    if max(periods) - min(periods) > 1e-9 * max(periods):
+        notes.append("the logs have different time grids (row spacing "
+                     + ", ".join(f"{p:g} s" for p in periods) + "); each log's metrics use its own samples")
+    nyquist = 0.5 / max(periods)
+    if cutoff_hz >= nyquist:
+        notes.append(f"the cut-off {cutoff_hz:g} Hz is at or above the Nyquist frequency {nyquist:g} Hz of the "
+                     "coarsest log: its high-frequency powers are 0 by construction")
+    traj = [_trajectory_text(log) for log in logs]
+    if len(set(traj)) > 1:
+        differing = [str(p) for p, t in zip(paths, traj) if t != traj[0]]
+        notes.append("different reference trajectories than the baseline in " + ", ".join(differing)
+                     + ": the ratios compare different tasks")
+    for p, log in zip(paths, logs):
+        if log.status != "completed":
+            reason = log.attrs.get("status_reason", "")
+            notes.append(f"{p} ended {log.status!r}" + (f" ({reason})" if reason else ""))
+    if after > t0:
+        notes.append(f"constraint metrics cover t in [{t0:g}, {t1:g}] s; all others t in [{after:g}, {t1:g}] s")
+    else:
+        notes.append(f"every metric covers t in [{t0:g}, {t1:g}] s")
+    values = [metrics.all_metrics(metrics.restrict(log, t0, t1), after=after, cutoff_hz=cutoff_hz) for log in logs]
+    entries = []
+    for p, log, vals in zip(paths, logs, values):
+        entries.append(RunEntry(
+            file=str(p), scenario=log.name, controller=log.controller, status=log.status, metrics=vals,
+            ratio={k: ratio(v, values[0][k]) for k, v in vals.items()},
+        ))
+    n = logs[0]["state/q"].shape[1]
+    joint_names = logs[0].attrs.get("joint_names")
+    try:
+        joints = [str(j) for j in (json.loads(joint_names) if isinstance(joint_names, str) else joint_names)]
+    except (TypeError, ValueError):
+        joints = []
+    if len(joints) != n:
+        joints = [f"joint{i + 1}" for i in range(n)]
+    return Comparison(baseline=str(paths[0]), after=after, cutoff_hz=cutoff_hz, span=(t0, t1), joints=joints,
+                      runs=entries, notes=notes)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Text output
+
+
+def _fmt(v: float) -> str:
+    if not math.isfinite(v):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if v == 0:
+        return "0"
+    if 1e-2 <= abs(v) < 1e4:
+        return f"{v:.4g}"
+    return f"{v:.3e}"
+
+
+def _fmt_ratio(v: float) -> str:
+    if not math.isfinite(v):
+        return "-" if math.isnan(v) else ("x inf" if v > 0 else "x -inf")
+    return f"x{v:.3g}"
+
+
+def format_table(cmp: Comparison) -> str:
+    """The comparison as plain text: per metric, the baseline's values and each run's values and ratio."""
+    labels = [f"{r.scenario} [{r.controller}]" for r in cmp.runs]
+    labels[0] += " (baseline)"
+    name_w = max(24, max(len(s) for s in labels) + 2)
+    col_w = 11
+    lines = [f"baseline: {cmp.runs[0].file}"]
+    for r in cmp.runs[1:]:
+        lines.append(f"run:      {r.file}")
+    lines.append(f"window: after = {cmp.after:g} s, cut-off = {cmp.cutoff_hz:g} Hz")
+    for note in cmp.notes:
+        lines.append(f"note: {note}")
+    header = " " * name_w + "".join(f"{j:>{col_w}}" for j in cmp.joints)
+    group = None
+    for name, info in metrics.METRICS.items():
+        if info.group != group:
+            group = info.group
+            lines.append("")
+            lines.append(f"== {group} ==")
+        lines.append(f"{name} [{info.unit}]: {info.text}")
+        lines.append(header)
+        for k, (r, label) in enumerate(zip(cmp.runs, labels)):
+            vals = r.metrics[name]
+            lines.append(f"  {label:<{name_w - 2}}" + "".join(f"{_fmt(v):>{col_w}}" for v in vals))
+            if k > 0:
+                lines.append(f"  {'  ratio to baseline':<{name_w - 2}}"
+                             + "".join(f"{_fmt_ratio(v):>{col_w}}" for v in r.ratio[name]))
+    return "\n".join(lines) + "\n"
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Files
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file renamed into place: no half-written output."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        if not path.parent.is_dir():
+            raise OutputError(f"{path}: folder {path.parent} does not exist")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise OutputError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+def check_output_path(path: Path, option: str) -> None:
+    """Refuse an output path that cannot be written, before any work is done."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"{option} {path}: is a directory, expected a file name")
+    if not path.parent.is_dir():
+        raise OutputError(f"{option} {path}: folder {path.parent} does not exist")
+    if not os.access(path.parent, os.W_OK):
+        raise OutputError(f"{option} {path}: folder {path.parent} is not writable")

@@ -1,0 +1,62 @@
+"""Computed-torque (inverse-dynamics) control on a model that may differ from the plant.
+
+    v   = ddqd - Kd (dq - dqd) - Kp (q - qd)                        (the wanted acceleration, 1/s^2 and 1/s gains)
+    tau = M_hat(q) v + C_hat(q, dq) dq + G_hat(q)                    (mj_inverse on the controller's own model)
+
+With a perfect model (``model_error`` at its defaults) the law inverts the plant exactly: MuJoCo's step computes
+qacc from the same q, dq and tau, so qacc = v to rounding error and the error obeys e'' + Kd e' + Kp e = 0 up to
+the integrator's discretisation. ``model_error.mass_scale`` and ``model_error.armature: none`` make it the "wrong
+model" baseline. The inverse dynamics is checked against Pinocchio's ``rnea``/``crba`` in
+tests/controllers/test_model_based.py (see :mod:`tvblf_cli.controllers.model_based`).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from tvblf_cli.controllers import model_based as mb
+from tvblf_cli.controllers.base import PackedController, empty_matrix
+from tvblf_cli.schema_types import NonNegJointVector, StrictModel, joint_array
+
+KIND_ID = 3
+_KP, _KD = range(2)
+
+AUX_NAMES = ("v",)
+AUX_UNITS = ("rad/s^2",)
+
+
+class ComputedTorqueConfig(StrictModel):
+    """Inverse-dynamics control with PD error dynamics, on the controller's model of the arm."""
+
+    kind: Literal["computed_torque"] = "computed_torque"
+    kp: NonNegJointVector = Field(default=400.0, description="Kp of the error dynamics (1/s^2); 400 = (20 rad/s)^2")
+    kd: NonNegJointVector = Field(default=40.0, description="Kd of the error dynamics (1/s); 40 = critical at 20 rad/s")
+    model_error: mb.ModelErrorSpec = Field(default_factory=mb.ModelErrorSpec)
+
+
+def pack(cfg: ComputedTorqueConfig, n: int = 7, robot: object = None, **_: object) -> PackedController:
+    from tvblf_cli.scenario import RobotSpec
+
+    robot = robot if robot is not None else RobotSpec()
+    model, data = mb.build_controller_model(robot, cfg.model_error)
+    P = np.vstack([joint_array(cfg.kp, n), joint_array(cfg.kd, n)])
+    return PackedController(
+        kind_id=KIND_ID, params=P, matrix=empty_matrix(), iparams=np.array(mb.model_iparams(data), dtype=np.int64),
+        state0=np.zeros((0, 0)), w_bar=None, aux_names=AUX_NAMES, aux_units=AUX_UNITS, needs_model=True,
+        attrs={"model": model, "data": data, **mb.model_facts(robot, cfg.model_error)},
+    )
+
+
+@njit(cache=True)
+def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, nhat, aux):  # type: ignore[no-untyped-def]
+    """The compiled law (see the module docstring and controllers.base.COMPUTE_SIGNATURE_DOC)."""
+    n = q.shape[0]
+    v = aux[0]
+    for i in range(n):
+        v[i] = ddqd[i] - P[_KD, i] * (dq[i] - dqd[i]) - P[_KP, i] * (q[i] - qd[i])
+        nhat[i] = np.nan
+    mb.inverse_dynamics(I, mp, dp, fn, q, dq, v, tau)

@@ -1,0 +1,126 @@
+"""The controller-side robot model shared by the model-based laws (pd's gravity, computed torque, smc).
+
+A model-based law cannot call Pinocchio from inside the compiled loop, so it owns a second MuJoCo model of the arm,
+built once in ``pack`` from the scenario's ``robot`` section with the law's ``model_error`` applied through
+``mujoco.MjSpec`` edits before compiling. The law calls MuJoCo's inverse dynamics on that model through the
+function table (:mod:`tvblf_cli.mjc`): it writes q, dq and the wanted acceleration into its own mjData (viewed in
+place with ``numba.carray`` from addresses packed into the law's integer parameters) and calls ``mj_inverse``:
+
+    tau_model = M_hat(q) ddq + C_hat(q, dq) dq + G_hat(q)
+
+Pinocchio is the reference this is checked against (tests/controllers/test_model_based.py compares it with
+``pinocchio.rnea``/``crba`` on the same, equally mis-scaled, model to ~1e-10 relative), so "computed torque with
+Pinocchio" holds to rounding error while the loop stays compiled, allocation-free and cacheable.
+
+The controller model never collides and has its constraint solver disabled: it is a rigid-body model, and a joint
+limit or contact the plant hits is part of what the model does not know.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from numba import carray, njit
+from pydantic import Field
+
+from tvblf_cli import mjc
+from tvblf_cli.schema_types import PosJointVector, StrictModel, joint_array
+
+LINK_NAMES = tuple(f"link{i}" for i in range(1, 8))
+"""The moving bodies of the arm, in joint order; ``mass_scale`` has one factor per link."""
+
+# Slots of the model addresses at the start of a model-based law's integer parameters.
+I_QPOS, I_QVEL, I_QACC, I_QFRC_INVERSE = range(4)
+N_MODEL_IPARAMS = 4
+
+
+class ModelErrorSpec(StrictModel):
+    """How the controller's model differs from the plant (all defaults: a perfect model)."""
+
+    mass_scale: PosJointVector = Field(
+        default=1.0,
+        description="Factor on each link's mass and rotational inertia (link1..link7; centre of mass kept), i.e. a "
+        "uniform density error. 1 = as the plant",
+    )
+    armature: Literal["plant", "none"] = Field(
+        default="plant",
+        description="Drive inertia the model knows: 'plant' = the plant's robot.armature, 'none' = ignore the "
+        "drives (the article's URDF-only model)",
+    )
+
+    @property
+    def is_perfect(self) -> bool:
+        return self.armature == "plant" and bool(np.all(joint_array(self.mass_scale, len(LINK_NAMES)) == 1.0))
+
+
+def build_controller_model(robot: Any, model_error: ModelErrorSpec) -> tuple[Any, Any]:
+    """Compile the controller's own MuJoCo model of the arm from the scenario's ``robot`` section and the errors."""
+    import mujoco
+
+    from tvblf_cli.robot.model import build_spec
+
+    spec = build_spec(robot)
+    scale = joint_array(model_error.mass_scale, len(LINK_NAMES))
+    for name, s in zip(LINK_NAMES, scale):
+        body = spec.body(name)
+        body.mass = float(body.mass * s)
+        body.inertia = np.asarray(body.inertia, dtype=np.float64) * s
+    if model_error.armature == "none":
+        for joint in spec.joints:
+            joint.armature = 0.0
+    for geom in spec.geoms:
+        geom.contype = 0
+        geom.conaffinity = 0
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT) | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    model = spec.compile()
+    return model, mujoco.MjData(model)
+
+
+def model_iparams(data: Any) -> list[int]:
+    """Addresses of the mjData arrays the compiled laws read and write, in the I_* slot order."""
+    return [mjc.array_address(data.qpos), mjc.array_address(data.qvel), mjc.array_address(data.qacc),
+            mjc.array_address(data.qfrc_inverse)]
+
+
+def model_facts(robot: Any, model_error: ModelErrorSpec) -> dict[str, object]:
+    """Log attributes describing the controller's model."""
+    from tvblf_cli.robot.model import armature_values
+
+    arm = armature_values(robot.armature) if model_error.armature == "plant" else np.zeros(len(LINK_NAMES))
+    return {"model_mass_scale": joint_array(model_error.mass_scale, len(LINK_NAMES)), "model_armature": arm,
+            "model_perfect": model_error.is_perfect}
+
+
+@njit(cache=True)
+def inverse_dynamics(I, mp, dp, fn, q, dq, ddq, out):  # type: ignore[no-untyped-def]
+    """out = M_hat(q) ddq + C_hat(q, dq) dq + G_hat(q) on the controller's model (mj_inverse, no allocation)."""
+    n = q.shape[0]
+    qpos = carray(mjc.float_ptr(I[I_QPOS]), n)
+    qvel = carray(mjc.float_ptr(I[I_QVEL]), n)
+    qacc = carray(mjc.float_ptr(I[I_QACC]), n)
+    qfrc = carray(mjc.float_ptr(I[I_QFRC_INVERSE]), n)
+    for i in range(n):
+        qpos[i] = q[i]
+        qvel[i] = dq[i]
+        qacc[i] = ddq[i]
+    mjc.call_md(fn[mjc.MJ_INVERSE], mp, dp)
+    for i in range(n):
+        out[i] = qfrc[i]
+
+
+@njit(cache=True)
+def gravity(I, mp, dp, fn, q, out):  # type: ignore[no-untyped-def]
+    """out = G_hat(q): inverse dynamics of the controller's model at zero velocity and acceleration."""
+    n = q.shape[0]
+    qpos = carray(mjc.float_ptr(I[I_QPOS]), n)
+    qvel = carray(mjc.float_ptr(I[I_QVEL]), n)
+    qacc = carray(mjc.float_ptr(I[I_QACC]), n)
+    qfrc = carray(mjc.float_ptr(I[I_QFRC_INVERSE]), n)
+    for i in range(n):
+        qpos[i] = q[i]
+        qvel[i] = 0.0
+        qacc[i] = 0.0
+    mjc.call_md(fn[mjc.MJ_INVERSE], mp, dp)
+    for i in range(n):
+        out[i] = qfrc[i]

@@ -1,0 +1,77 @@
+"""The unconstrained neural-network baseline (the article's Fig. 2 comparison, derivation notes "Baselines").
+
+The article's law with the barrier Lyapunov function V1 = sum (1/2p) log(1/(1 - xi^2p)) replaced by the quadratic
+V1 = 1/2 e1^T e1: the same W_bar, RBF network and adaptive law (shared with :mod:`tvblf_cli.controllers.tvblf_nn`,
+not duplicated), no envelope anywhere. Per joint i:
+
+    e1 = q - qd,   de1 = dq - dqd
+    alpha  = dqd - k1 e1,         dalpha = -k1 de1 + ddqd          (no s(t) term: the envelope is not used)
+    e2 = dq - alpha
+    r  = lam e1 + de1,   sat(r) = clip(r / sat_width, -1, 1)
+    f_hat = W_hat . h(x)
+    tau = W_bar (dalpha - k2 e2 - e1 - k3 sat(r) + f_hat)            (the barrier term A replaced by e1 = dV1/de1)
+    dW_hat/dt = -gamma (h e2 + sigma W_hat)
+
+With V = 1/2 e1^2 + 1/2 e2^2 (+ the weight term) this gives dV/dt = -k1 e1^2 - k2 e2^2 + e2 (f_hat - f) - k3 e2 sat(r),
+the textbook backstepping result the article's eqs. 10-11 reduce to when the barrier is removed.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numba import njit
+
+from tvblf_cli.controllers.base import PackedController
+from tvblf_cli.controllers.tvblf_nn import (
+    _GAMMA, _K1, _K2, _K3, _LAM, _SAT, _SIGMA, _W_BAR, _WIDTH,
+    AdaptiveNnConfig, network_output, pack_network,
+)
+
+KIND_ID = 1
+
+AUX_NAMES = ("alpha", "dalpha", "e2")
+AUX_UNITS = ("rad/s", "rad/s^2", "rad/s")
+
+
+class NnConfig(AdaptiveNnConfig):
+    """Unconstrained NN adaptive control: the article's law with a quadratic Lyapunov function (no barrier)."""
+
+    kind: Literal["nn"] = "nn"
+
+
+def pack(cfg: NnConfig, n: int = 7, **_: object) -> PackedController:
+    # beta and p belong to the barrier law and are not read by this one.
+    P, X, I, S0 = pack_network(cfg, n, beta=np.zeros(n), beta_outside=False, p=1)
+    return PackedController(
+        kind_id=KIND_ID, params=P, matrix=X, iparams=I, state0=S0, w_bar=P[_W_BAR].copy(),
+        aux_names=AUX_NAMES, aux_units=AUX_UNITS,
+    )
+
+
+@njit(cache=True)
+def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, nhat, aux):  # type: ignore[no-untyped-def]
+    """The compiled law (see the module docstring and controllers.base.COMPUTE_SIGNATURE_DOC)."""
+    n = q.shape[0]
+    for i in range(n):
+        e1 = q[i] - qd[i]
+        de1 = dq[i] - dqd[i]
+        k1 = P[_K1, i]
+        alpha = dqd[i] - k1 * e1
+        dalpha = -k1 * de1 + ddqd[i]
+        e2 = dq[i] - alpha
+        r = P[_LAM, i] * e1 + de1
+        sat = r / P[_SAT, i]
+        if sat > 1.0:
+            sat = 1.0
+        elif sat < -1.0:
+            sat = -1.0
+        f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
+                               e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
+        w_bar = P[_W_BAR, i]
+        tau[i] = w_bar * (dalpha - P[_K2, i] * e2 - e1 - P[_K3, i] * sat + f_hat)
+        nhat[i] = w_bar * f_hat
+        aux[0, i] = alpha
+        aux[1, i] = dalpha
+        aux[2, i] = e2
