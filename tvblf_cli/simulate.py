@@ -257,20 +257,38 @@ def provenance(loaded: LoadedScenario) -> dict[str, Any]:
     }
 
 
+_warning_sink = threading.local()
+_warning_lock = threading.Lock()
+
+
+def _dispatch_mujoco_warning(message: str) -> None:
+    """The process-wide MuJoCo warning handler: to the collector of the calling thread's run, else to stderr."""
+    sink = getattr(_warning_sink, "current", None)
+    if sink is not None:
+        sink.add(message)
+    else:
+        import sys
+
+        sys.stderr.write(f"MuJoCo warning: {str(message).strip()}\n")
+
+
 class _MujocoWarnings:
     """Collect MuJoCo's warning messages instead of letting MuJoCo write MUJOCO_LOG.TXT into the current folder.
 
     MuJoCo's default handler appends every warning to ``MUJOCO_LOG.TXT`` in the working directory and prints it;
-    with a user handler installed (``mujoco.set_mju_user_warning``) it calls the handler instead. The messages are
-    kept for the log (``mujoco_warnings``, and the status reason of a diverged run).
+    with a user handler installed (``mujoco.set_mju_user_warning``) it calls the handler instead, in the thread
+    that raised the warning. One process-wide handler is installed on first use and left in place (restoring it
+    while another thread's run is going would lose that run's warnings); it hands each message to the collector
+    of the calling thread. The messages are kept for the log (``mujoco_warnings``, and the status reason of a
+    diverged run).
     """
 
     def __init__(self) -> None:
         self.messages: list[str] = []
         self.count = 0
-        self._old: Any = None
+        self._outer: Any = None
 
-    def _handle(self, message: str) -> None:
+    def add(self, message: str) -> None:
         self.count += 1
         if len(self.messages) < MAX_KEPT_WARNINGS:
             self.messages.append(str(message).strip())
@@ -278,14 +296,15 @@ class _MujocoWarnings:
     def __enter__(self) -> "_MujocoWarnings":
         import mujoco
 
-        self._old = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(self._handle)
+        with _warning_lock:
+            if mujoco.get_mju_user_warning() is not _dispatch_mujoco_warning:
+                mujoco.set_mju_user_warning(_dispatch_mujoco_warning)
+        self._outer = getattr(_warning_sink, "current", None)
+        _warning_sink.current = self
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        import mujoco
-
-        mujoco.set_mju_user_warning(self._old)
+        _warning_sink.current = self._outer
 
 
 def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
@@ -299,8 +318,8 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
     Raises:
         ScenarioError/OutputError: before anything is simulated or written.
         SimulationDiverged: after the log (status 'diverged') has been written.
-        Interrupted: after the log (status 'interrupted') has been written, or before the first step (nothing
-            written).
+        Interrupted: after the log (status 'interrupted') has been written (a signal that arrives while the loop
+            is being compiled is honoured after the first chunk).
     """
     out = Path(out_dir)
     final = out / f"{loaded.scenario.name}.h5"
@@ -321,13 +340,10 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
             try:
                 started = time.perf_counter()
-                if flag.signum is not None:
-                    raise Interrupted(f"{final}: interrupted by {signal.Signals(flag.signum).name} before the "
-                                      "first step; nothing was written", flag.signum)
                 status, reason, steps = simulate(plant, writer, progress, flag)
                 wall = time.perf_counter() - started
                 if status == "diverged" and mj_warnings.messages:
-                    reason += f"; MuJoCo: {mj_warnings.messages[-1]}"
+                    reason += f"; MuJoCo: {mj_warnings.messages[-1].rstrip('.')}"
                 status_time = (steps - 1 if status == "diverged" else steps) * plant.dt
                 attrs = provenance(loaded)
                 attrs.update(status=status, status_reason=reason, status_time=status_time, steps=steps,
