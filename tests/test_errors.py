@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -332,3 +333,149 @@ def test_bad_scenario_writes_nothing(tmp_path, monkeypatch, capsys):
         code, _, err = _call_main(["run", str(bad), "--out", str(out)], monkeypatch, capsys)
         assert code == 2, err
         assert not out.exists() or list(out.iterdir()) == []
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Faults: divergence keeps the evidence and exits 3; the output location is checked before the simulation starts
+
+
+def _load(*overrides: str):
+    return load_scenario(PAPER / "fig1_tracking.yaml", list(overrides))
+
+
+def test_divergence_out_of_range_is_caught_within_one_step(tmp_path, monkeypatch):
+    """No armature, no torque limits: the loop gain explodes (derivation notes 5.1) and a joint leaves its range.
+
+    Every logged state is inside range + margin, so the excursion happened in the step after the last row: it was
+    detected in the step it occurred. The reason and its time are attributes; exit code 3.
+    """
+    from tvblf_cli.errors import SimulationDiverged
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.simulate import build_plant, run
+
+    monkeypatch.chdir(tmp_path)
+    loaded = _load("robot.armature=none", "robot.torque_limits=none", "duration=2")
+    with pytest.raises(SimulationDiverged) as info:
+        run(loaded, tmp_path / "out")
+    assert info.value.exit_code == 3
+    log = read_log(tmp_path / "out" / "fig1_tracking.h5")
+    assert log.status == "diverged"
+    reason = log.attrs["status_reason"]
+    assert "left its mechanical range" in reason
+    steps = log.attrs["steps"]
+    assert 0 < steps < 2000 and len(log.time) == steps  # the failing step's row (state before it) is kept
+    assert log.attrs["status_time"] == pytest.approx(log.time[-1], abs=1e-12)
+    assert f"at t = {log.time[-1]:.6g} s (step {steps - 1})" in reason
+    plant = build_plant(loaded.scenario)
+    q = log["state/q"]
+    assert np.all((q >= plant.q_low) & (q <= plant.q_high))
+    for name, arr in log.data.items():
+        assert np.all(np.isfinite(arr)), name
+    assert list(tmp_path.glob("MUJOCO_LOG.TXT")) == []
+
+
+def test_divergence_mujoco_warning_goes_into_the_log_not_the_cwd(tmp_path, run_cli):
+    """A torque of ~1e14 N m (k2 = 1e12, no limits, a velocity error at t = 0): MuJoCo flags the control as huge.
+
+    MuJoCo's default handler would write MUJOCO_LOG.TXT into the working directory; the run routes the message
+    into the log's status_reason and mujoco_warnings instead. Real process, cwd = tmp_path.
+    """
+    import json
+
+    from tvblf_cli.logio import read_log
+
+    res = run_cli("run", PAPER / "fig1_tracking.yaml", "controller.k2=1e12", "robot.torque_limits=none",
+                  "robot.initial.dq=0", "duration=1", "--out", tmp_path / "out", "--quiet")
+    assert res.returncode == 3, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1 and "simulation diverged" in res.stderr
+    assert "Traceback" not in res.stderr and "WARNING" not in res.stdout + res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no MUJOCO_LOG.TXT
+    log = read_log(tmp_path / "out" / "fig1_tracking.h5")
+    assert log.status == "diverged"
+    assert "MuJoCo reported an unstable simulation" in log.attrs["status_reason"]
+    assert "MuJoCo: Nan, Inf or huge value in CTRL" in log.attrs["status_reason"]
+    assert log.attrs["mujoco_warning_count"] >= 1
+    assert any("CTRL" in m for m in json.loads(log.attrs["mujoco_warnings"]))
+    assert len(log.time) == 1 and log.attrs["status_time"] == 0.0
+
+
+def test_divergence_non_finite_torque_at_the_first_step(tmp_path, run_cli):
+    """Initial network weights of 1e308: f_hat overflows, tau is inf before the first step is taken.
+
+    Nothing is simulated (0 rows) but the log exists and says why and when; exit 3 and a readable summary.
+    """
+    from tvblf_cli.logio import read_log
+
+    res = run_cli("run", PAPER / "fig1_tracking.yaml", "controller.rbf.initial_weight=1e308", "duration=0.1",
+                  "--out", tmp_path / "out")
+    assert res.returncode == 3, res.stderr
+    assert "Traceback" not in res.stderr
+    assert "status: diverged" in res.stdout and "0 rows" in res.stdout
+    log = read_log(tmp_path / "out" / "fig1_tracking.h5")
+    assert log.attrs["status_reason"] == "the controller commanded a non-finite torque at t = 0 s (step 0)"
+    assert log.attrs["steps"] == 0 and log.attrs["status_time"] == 0.0 and len(log.time) == 0
+
+
+def test_out_is_a_file(tmp_path, monkeypatch, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    for out in (blocker, blocker / "sub"):
+        started = time.perf_counter()
+        code, _, err = _call_main(["run", str(PAPER / "fig1_tracking.yaml"), "--out", str(out)], monkeypatch, capsys)
+        assert code == 2 and f"{blocker}: is a file, not a folder" in err, err
+        assert time.perf_counter() - started < 10.0  # refused before the plant is built or anything compiled
+    assert blocker.read_text() == "not a folder"
+
+
+def test_target_is_a_folder(tmp_path, monkeypatch, capsys):
+    (tmp_path / "fig1_tracking.h5").mkdir()
+    code, _, err = _call_main(["run", str(PAPER / "fig1_tracking.yaml"), "--out", str(tmp_path)], monkeypatch, capsys)
+    assert code == 2 and "fig1_tracking.h5: is a folder" in err, err
+
+
+def test_unwritable_out(monkeypatch, capsys):
+    """/proc refuses new folders even to root (a chmod-ed folder would not stop root)."""
+    code, _, err = _call_main(["run", str(PAPER / "fig1_tracking.yaml"), "--out", "/proc/tvblf-out"], monkeypatch,
+                              capsys)
+    assert code == 2 and "/proc/tvblf-out: output folder is not writable" in err, err
+
+
+def test_full_disk_is_refused_before_the_run(tmp_path, monkeypatch):
+    """The log's size is known before the run: 600 000 rows x (1 + 18 blocks x 7) columns x 8 bytes = 609.6 MB."""
+    import shutil
+    from collections import namedtuple
+
+    from tvblf_cli.errors import OutputError
+    from tvblf_cli.simulate import run
+
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: usage(10**9, 10**9 - 10**6, 10**6))
+    with pytest.raises(OutputError, match=r"the log needs about 609.6 MB but only 1 MB are free"):
+        run(_load("duration=600"), tmp_path)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_failure_mid_run_keeps_previous_file(tmp_path, monkeypatch):
+    """The disk fills up during the run: one-line OutputError, the temporary file removed, the old log intact."""
+    import errno
+
+    from tvblf_cli import logio
+    from tvblf_cli.errors import OutputError
+    from tvblf_cli.simulate import run
+
+    final = tmp_path / "fig1_tracking.h5"
+    final.write_bytes(b"previous")
+    calls = {"n": 0}
+    real_append = logio.LogWriter.append
+
+    def append(self, block):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real_append(self, block)
+
+    monkeypatch.setattr(logio.LogWriter, "append", append)
+    with pytest.raises(OutputError, match="writing the log failed \\(No space left on device\\)"):
+        run(_load("duration=10"), tmp_path)
+    assert final.read_bytes() == b"previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig1_tracking.h5"]

@@ -159,7 +159,11 @@ class _SignalFlag:
 
 def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], None] | None = None,
              stop: _SignalFlag | None = None) -> tuple[str, str, int]:
-    """Run the loop to the end, a divergence or a signal. Returns (status, reason, steps done)."""
+    """Run the loop to the end, a divergence or a signal. Returns (status, reason, steps done, status time).
+
+    The status time is where the run ended: for a divergence the start of the failing step (whose row, the state
+    before it, is the last one logged; a non-finite torque is caught before its step is taken or logged), else the
+    time reached."""
     import mujoco
 
     m, d, n = plant.model, plant.data, plant.n
@@ -183,7 +187,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     rows_per_chunk = -(-chunk // plant.log_every) + 1
     buf = np.zeros((rows_per_chunk, loop.log_width(n, aux.shape[0])))
     k = 0
-    status, reason = "completed", ""
+    status, reason, failed = "completed", "", -1
     while k < plant.n_steps:
         k1 = min(plant.n_steps, k + chunk)
         code, k_next, rows = loop.run_chunk(
@@ -200,13 +204,14 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             progress(k, plant.n_steps)
         if code != loop.OK:
             status = "diverged"
-            reason = f"{loop.STATUS_TEXT[code]} at t = {(k - 1) * plant.dt:.6g} s (step {k - 1})"
+            failed = k if code == loop.NONFINITE_TORQUE else k - 1
+            reason = f"{loop.STATUS_TEXT[code]} at t = {failed * plant.dt:.6g} s (step {failed})"
             break
         if stop is not None and stop.signum is not None:
             status = "interrupted"
             reason = f"{signal.Signals(stop.signum).name} at t = {k * plant.dt:.6g} s"
             break
-    return status, reason, k
+    return status, reason, k, (failed if status == "diverged" else k) * plant.dt
 
 
 def _git_sha() -> str:
@@ -340,11 +345,10 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
             try:
                 started = time.perf_counter()
-                status, reason, steps = simulate(plant, writer, progress, flag)
+                status, reason, steps, status_time = simulate(plant, writer, progress, flag)
                 wall = time.perf_counter() - started
                 if status == "diverged" and mj_warnings.messages:
                     reason += f"; MuJoCo: {mj_warnings.messages[-1].rstrip('.')}"
-                status_time = (steps - 1 if status == "diverged" else steps) * plant.dt
                 attrs = provenance(loaded)
                 attrs.update(status=status, status_reason=reason, status_time=status_time, steps=steps,
                              wall_time_s=wall, mujoco_warnings=mj_warnings.messages,

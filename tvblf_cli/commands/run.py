@@ -86,6 +86,11 @@ def _print_summary(path: Path) -> None:
     from tvblf_cli.metrics import run_summary
 
     log = read_log(path)
+    if len(log.time) == 0:  # e.g. a non-finite torque at t = 0: nothing to summarise, the attributes say why
+        typer.echo(f"{log.name}  [{log.controller}]  status: {log.status}\nlog: {path}  (0 rows)")
+        if log.attrs.get("status_reason"):
+            typer.echo(f"reason: {log.attrs['status_reason']}")
+        return
     after = 1.0 if log.time[-1] > 1.0 else 0.0
     summary = run_summary(log, after=after)
     names = log.attrs.get("joint_names")
