@@ -12,6 +12,7 @@ import sys
 import typer
 
 from tvblf_cli.commands import compare as _compare
+from tvblf_cli.commands import bench as _bench
 from tvblf_cli.commands import run as _run
 
 app = typer.Typer(
@@ -27,6 +28,7 @@ app = typer.Typer(
 app.command("run")(_run.run)
 app.command("validate")(_run.validate)
 app.command("schema")(_run.schema)
+app.command("bench")(_bench.bench)
 app.command("compare")(_compare.compare)
 
 

@@ -100,6 +100,14 @@ def sample(spec: AffineEnvelope | FunnelEnvelope, qd: np.ndarray, dqd: np.ndarra
     lower = np.zeros_like(qd)
     upper = np.zeros_like(qd)
     env = np.zeros((len(times), 6, n))
-    for k, t in enumerate(times):
-        evaluate(kind, P, float(t), qd[k], dqd[k], ddqd[k], lower[k], upper[k], env[k])
+    t = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
+    _sample_into(kind, P, t, np.ascontiguousarray(qd, dtype=np.float64), np.ascontiguousarray(dqd, dtype=np.float64),
+                 np.ascontiguousarray(ddqd, dtype=np.float64), lower, upper, env)
     return lower, upper, env
+
+
+@njit(cache=True)
+def _sample_into(kind, P, times, qd, dqd, ddqd, lower, upper, env):  # type: ignore[no-untyped-def]
+    """One compiled loop over the times (a Python loop of compiled calls costs ~5 us per call in dispatch alone)."""
+    for k in range(times.shape[0]):
+        evaluate(kind, P, times[k], qd[k], dqd[k], ddqd[k], lower[k], upper[k], env[k])

@@ -87,7 +87,11 @@ class LogWriter:
         self._file = h5py.File(self.tmp_path, "w")
         self._columns = columns
         self._datasets = []
-        self.rows = 0
+        self.chunk_rows = chunk_rows
+        self._written = 0
+        self._staged = 0
+        self._stage: np.ndarray | None = None
+        self._chunk_bufs: list[np.ndarray] = []
         for name, width, units in columns:
             shape = (0,) if width == 0 else (0, width)
             maxshape = (None,) if width == 0 else (None, width)
@@ -95,27 +99,65 @@ class LogWriter:
             ds = self._file.create_dataset(name, shape=shape, maxshape=maxshape, chunks=chunks, dtype="f8")
             ds.attrs["units"] = units
             self._datasets.append(ds)
+            self._chunk_bufs.append(np.zeros(chunks))
+
+    @property
+    def rows(self) -> int:
+        """Rows appended so far (written or staged)."""
+        return self._written + self._staged
 
     @property
     def file(self) -> Any:
         return self._file
 
     def append(self, block: np.ndarray) -> None:
-        """Append rows of a (rows, total width) block; columns are taken in the order given at construction."""
+        """Append rows of a (rows, total width) block; columns are taken in the order given at construction.
+
+        Rows go to disk one whole HDF5 chunk (``chunk_rows`` rows) at a time, each dataset's chunk written as is
+        with ``write_direct_chunk``: HDF5's general write path (selections, chunk cache, a second copy) costs
+        about twice as much per byte and was the largest part of the logging cost (docs/performance.md). Rows
+        short of a chunk wait in a staging buffer until the next append or :meth:`finish`; memory stays at one
+        chunk whatever the run's length.
+        """
         rows = block.shape[0]
-        if rows == 0:
-            return
+        pos = 0
+        cr = self.chunk_rows
+        while pos < rows:
+            if self._staged == 0 and rows - pos >= cr:
+                self._write_chunk(block[pos:pos + cr], cr)
+                pos += cr
+                continue
+            if self._stage is None:
+                self._stage = np.zeros((cr, block.shape[1]))
+            take = min(cr - self._staged, rows - pos)
+            self._stage[self._staged:self._staged + take] = block[pos:pos + take]
+            self._staged += take
+            pos += take
+            if self._staged == cr:
+                self._write_chunk(self._stage, cr)
+                self._staged = 0
+
+    def _write_chunk(self, block: np.ndarray, valid: int) -> None:
+        """Write rows [0, valid) of ``block`` as the next chunk of every dataset (valid < chunk_rows: the last)."""
+        start = self._written
+        end = start + valid
         col = 0
-        end = self.rows + rows
-        for ds, (_, width, _) in zip(self._datasets, self._columns):
+        for ds, (_, width, _), buf in zip(self._datasets, self._columns, self._chunk_bufs):
             span = max(width, 1)
             ds.resize(end, axis=0)
-            if width == 0:
-                ds[self.rows:end] = block[:, col]
-            else:
-                ds[self.rows:end, :] = block[:, col:col + span]
+            np.copyto(buf[:valid], block[:valid, col] if width == 0 else block[:valid, col:col + span])
+            if valid < len(buf):
+                buf[valid:] = 0.0  # beyond the dataset's extent: never read, zero so files are reproducible
+            ds.id.write_direct_chunk((start,) if width == 0 else (start, 0), buf)
             col += span
-        self.rows = end
+        self._written = end
+
+    def _flush_rows(self) -> None:
+        """Write the staged rows as a last, partial chunk (only :meth:`finish` calls this: nothing may follow)."""
+        if self._staged:
+            assert self._stage is not None
+            self._write_chunk(self._stage, self._staged)
+            self._staged = 0
 
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
         target = self._file[where] if where != "/" else self._file
@@ -123,6 +165,7 @@ class LogWriter:
             target.attrs[key] = _attr_value(value)
 
     def finish(self) -> Path:
+        self._flush_rows()
         self._file.flush()
         self._file.close()
         os.replace(self.tmp_path, self.final_path)

@@ -59,7 +59,8 @@ def log_width(n: int, n_aux: int) -> int:
     return 1 + (N_BLOCKS + n_aux) * n
 
 
-@njit(cache=True)
+# Inlined (numba IR level): as a call, passing two arrays costs ~15 ns, 18 times per logged row.
+@njit(cache=True, inline="always")
 def _put(log, row, block, n, values):  # type: ignore[no-untyped-def]
     base = 1 + block * n
     for i in range(n):

@@ -53,10 +53,18 @@ def evaluate(kind, P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
         dddq[i] = -amp * w * w * w * cs
 
 
+@njit(cache=True)
+def _sample_into(kind, P, times, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
+    for k in range(times.shape[0]):
+        evaluate(kind, P, times[k], q[k], dq[k], ddq[k], dddq[k])
+
+
 def sample(spec: SinusoidSpec, times: np.ndarray, n: int = 7) -> tuple[np.ndarray, ...]:
-    """Evaluate the reference at each time: four arrays of shape (len(times), n)."""
+    """Evaluate the reference at each time: four arrays of shape (len(times), n).
+
+    One compiled loop over the times (a Python loop of compiled calls costs ~5 us per call in dispatch alone)."""
     kind, P = pack(spec, n)
-    out = tuple(np.zeros((len(times), n)) for _ in range(4))
-    for k, t in enumerate(times):
-        evaluate(kind, P, float(t), out[0][k], out[1][k], out[2][k], out[3][k])
+    t = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
+    out = tuple(np.zeros((len(t), n)) for _ in range(4))
+    _sample_into(kind, P, t, *out)
     return out

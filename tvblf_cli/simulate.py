@@ -228,11 +228,12 @@ def provenance(loaded: LoadedScenario) -> dict[str, Any]:
     import mujoco
     import numba
 
+    # The installed version from package metadata: importing pinocchio itself costs ~0.1 s of start-up per run.
     try:
-        import pinocchio
+        from importlib.metadata import PackageNotFoundError, version
 
-        pin_version = pinocchio.__version__
-    except ImportError:  # pragma: no cover - pin is a dependency
+        pin_version = version("pin")
+    except PackageNotFoundError:  # pragma: no cover - pin is a dependency
         pin_version = ""
     s = loaded.scenario
     return {

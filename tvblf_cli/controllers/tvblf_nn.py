@@ -150,7 +150,11 @@ def pack(cfg: TvblfNnConfig, n: int = 7, **_: object) -> PackedController:
     )
 
 
-@njit(cache=True, fastmath=False)
+# Every compiled function of this law is inlined into its caller at numba's IR level (inline="always"): a call
+# between numba functions passes each array as a struct of ~7 words, and with a dozen arrays that costs more than
+# the law's arithmetic; inlined, the closed loop is one function that LLVM optimises as a whole. Results are
+# bit-identical (no fast-math); the cost is a longer first compile. See docs/performance.md.
+@njit(cache=True, inline="always")
 def _input_value(code: int, q: float, dq: float, ddq: float, qd: float, dqd: float, ddqd: float,
                  e1: float, e2: float, alpha: float, dalpha: float) -> float:
     if code == 0:
@@ -174,7 +178,7 @@ def _input_value(code: int, q: float, dq: float, ddq: float, qd: float, dqd: flo
     return dalpha
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def barrier_term(e1: float, k: float, p: int) -> float:
     """A = e1^(2p-1) / (k^(2p) - e1^(2p)), the gradient of the log barrier divided by k-independent factors."""
     k2p = k ** (2 * p)
@@ -185,7 +189,7 @@ def barrier_term(e1: float, k: float, p: int) -> float:
     return e1 ** (2 * p - 1) / den
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def network_output(S: np.ndarray, X: np.ndarray, I: np.ndarray, i: int, width: float,
                    q: float, dq: float, ddq: float, qd: float, dqd: float, ddqd: float,
                    e1: float, e2: float, alpha: float, dalpha: float, e2_gain: float, gamma_dt: float,
@@ -212,7 +216,7 @@ def network_output(S: np.ndarray, X: np.ndarray, I: np.ndarray, i: int, width: f
     return f
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, nhat, aux):  # type: ignore[no-untyped-def]
     """The compiled law (see the module docstring and controllers.base.COMPUTE_SIGNATURE_DOC)."""
     p = I[0]

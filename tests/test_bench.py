@@ -1,0 +1,98 @@
+"""`tvblf bench --quick --json` produces complete, self-consistent output. Timing itself is not tested (flaky)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from tvblf_cli.controllers import REGISTRY
+
+
+def test_quick_bench_writes_wellformed_json(tmp_path, run_cli):
+    out = tmp_path / "bench.json"
+    proc = run_cli("bench", "--quick", "--json", str(out), timeout=400)
+    assert proc.returncode == 0, proc.stderr
+    assert "bare mj_step" in proc.stdout and "targets" in proc.stdout
+    res = json.loads(out.read_text())
+    for key in ("machine", "load_average_before", "load_average_after", "bare_step_us", "controllers", "process",
+                "startup", "memory", "targets", "scenario_simulated_s"):
+        assert key in res, key
+    assert res["quick"] is True
+    bare = res["bare_step_us"]
+    assert math.isfinite(bare) and bare > 0
+    # Every registered law is benchmarked (new kinds are picked up from REGISTRY, not from a list in bench.py).
+    assert set(res["controllers"]) == set(REGISTRY)
+    for kind, row in res["controllers"].items():
+        for tag in ("log", "nolog"):
+            us = row[f"{tag}_step_us"]
+            assert math.isfinite(us) and us > 0, (kind, tag)
+            # The ratio is defined as loop cost / bare cost; 1e-9 relative covers float formatting only.
+            assert math.isclose(row[f"{tag}_ratio"], us / bare, rel_tol=1e-9), (kind, tag)
+            assert math.isclose(row[f"{tag}_steps_per_s"], 1e6 / us, rel_tol=1e-9), (kind, tag)
+            assert row[f"{tag}_status"] in ("completed", "diverged")
+    mem = res["memory"]
+    assert mem["long_exit_code"] == 0 and mem["long_peak_rss_mb"] > 0 and mem["long_log_mb"] > 0
+    assert res["process"]["process_s"] > 0
+    assert all(set(t) == {"target", "value", "limit", "met"} for t in res["targets"])
+    # One "any kind within 2x" target per registered law, plus the main law's two ratio targets.
+    assert sum("with logging" in t["target"] for t in res["targets"]) == len(REGISTRY) + 1
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The properties the bench's memory numbers rest on: streaming in chunks changes nothing, and memory stays flat.
+
+
+def _datasets(path):
+    from tvblf_cli.logio import read_log
+
+    log = read_log(path)
+    return log.data
+
+
+def test_log_streamed_in_chunks_reads_back_identical_to_one_written_at_once(tmp_path, write_scenario, monkeypatch):
+    """Compiled loop restarted every 300 steps, HDF5 chunks of 128 rows straddling those appends, versus one call
+    of the loop for the whole run and one (partial) chunk: every dataset bit-identical."""
+    from tvblf_cli import logio, simulate
+    from tvblf_cli.scenario import load_scenario
+
+    path = write_scenario({"duration": 1.0}, name="stream.yaml")
+
+    class SmallChunks(logio.LogWriter):
+        def __init__(self, final_path, columns, chunk_rows=128):
+            super().__init__(final_path, columns, chunk_rows=chunk_rows)
+
+    monkeypatch.setattr(simulate, "CHUNK_STEPS", 10**6)
+    whole = _datasets(simulate.run(load_scenario(path), tmp_path / "whole").path)
+    monkeypatch.setattr(simulate, "CHUNK_STEPS", 300)
+    monkeypatch.setattr(simulate, "LogWriter", SmallChunks)
+    streamed = _datasets(simulate.run(load_scenario(path), tmp_path / "streamed").path)
+    assert len(whole["time"]) == 1000
+    assert whole.keys() == streamed.keys()
+    for name in whole:
+        assert np.array_equal(whole[name], streamed[name]), name
+
+
+def _peak_rss_mb(args, cwd) -> float:
+    import os
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "tvblf_cli", "run", *map(str, args)], cwd=cwd,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the max over all children
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    assert proc.returncode == 0
+    return usage.ru_maxrss / 1024.0
+
+
+def test_memory_does_not_grow_with_duration(tmp_path, write_scenario):
+    """A 60 s run logs 60 000 rows (~60 MB of datasets). Streamed, its peak RSS equals a 3 s run's within 25 MB
+    (allocator noise is a few MB); had the log been kept in memory it would be >= 60 MB higher."""
+    short = write_scenario({"duration": 3.0}, name="short.yaml")
+    long = write_scenario({"duration": 60.0}, name="long.yaml")
+    rss_short = _peak_rss_mb([short, "--out", tmp_path / "o", "--quiet"], tmp_path)
+    rss_long = _peak_rss_mb([long, "--out", tmp_path / "o", "--quiet"], tmp_path)
+    assert (tmp_path / "o" / "long.h5").stat().st_size > 55e6
+    assert rss_long - rss_short < 25.0, (rss_short, rss_long)

@@ -1,0 +1,387 @@
+"""``tvblf bench``: what a simulated step of the closed loop costs on this machine, next to MuJoCo's own step.
+
+Everything is measured side by side in one process, interleaved repeat by repeat, and the minimum over repeats is
+reported (the minimum is the cost of the code; everything above it is other processes taking the CPU):
+
+* ``bare``: a plain Python ``for`` loop calling ``mujoco.mj_step(m, d)`` on the plant compiled for the scenario,
+  from the same initial state. This is the floor the issue measures against.
+* per controller kind in :data:`tvblf_cli.controllers.REGISTRY` (new kinds are included automatically): the full
+  ``tvblf run`` loop of the scenario with that law, i.e. :func:`tvblf_cli.simulate.simulate` (reference, envelope,
+  law, torque limits, disturbances, MuJoCo step, divergence checks, logging of every dataset) plus the HDF5 log
+  (created, streamed chunk by chunk, closed). ``nolog`` is the same with ``simulation.log_every`` set to the run
+  length (one row), i.e. the loop without its logging.
+* the whole ``tvblf run`` process of the scenario with warm caches, and its start-up broken into phases;
+* the peak resident memory of a long run (``duration`` 3600 s, ``log_every`` 10) in a child process, next to a short
+  run of the same kind, to show memory does not grow with duration.
+
+Timing is wall time (``time.perf_counter``); CPU time of the same intervals is reported alongside (``*_cpu_us``) so
+that a loaded machine shows up as wall > CPU. The measurement never changes what is simulated.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from tvblf_cli.errors import ScenarioError
+
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper" / "fig1_tracking.yaml"
+
+# The issue's targets (issue 7). Ratios are per simulated step, against the bare Python mj_step loop.
+TARGET_RATIO_LOG = 1.5
+TARGET_RATIO_NOLOG = 1.3
+TARGET_RATIO_ANY_KIND = 2.0
+TARGET_SIM_S = 0.25
+TARGET_PROCESS_S = 3.0
+TARGET_PEAK_RSS_MB = 400.0
+
+LONG_DURATION_S = 3600.0
+LONG_LOG_EVERY = 10
+
+
+@dataclass
+class BenchOptions:
+    scenario: Path = DEFAULT_SCENARIO
+    repeats: int = 5
+    steps: int | None = None
+    """Physics steps per timed run; default: the scenario's own duration."""
+    process_repeats: int = 3
+    long_duration: float = LONG_DURATION_S
+    long_log_every: int = LONG_LOG_EVERY
+    memory: bool = True
+    quick: bool = False
+
+    @classmethod
+    def quick_options(cls, scenario: Path = DEFAULT_SCENARIO) -> "BenchOptions":
+        """About ten seconds: short runs, one repeat, a 12 s "long" run. Numbers are indicative only."""
+        return cls(scenario=scenario, repeats=1, steps=1000, process_repeats=1, long_duration=12.0, quick=True)
+
+
+def _load(path: Path, overrides: list[str]) -> Any:
+    from tvblf_cli.scenario import load_scenario
+
+    return load_scenario(path, overrides)
+
+
+def _timed(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    """(wall s, CPU s of this process, result) of one call."""
+    c0 = time.process_time()
+    t0 = time.perf_counter()
+    out = fn()
+    t1 = time.perf_counter()
+    c1 = time.process_time()
+    return t1 - t0, c1 - c0, out
+
+
+def bare_step(loaded: Any, n_steps: int) -> tuple[float, float]:
+    """Seconds per step (wall, CPU) of a plain Python loop of ``mujoco.mj_step`` on the scenario's plant."""
+    import mujoco
+
+    from tvblf_cli.simulate import build_plant
+
+    plant = build_plant(loaded.scenario)
+    m, d = plant.model, plant.data
+    step = mujoco.mj_step
+
+    def go() -> None:
+        for _ in range(n_steps):
+            step(m, d)
+
+    wall, cpu, _ = _timed(go)
+    return wall / n_steps, cpu / n_steps
+
+
+def closed_loop_step(loaded: Any, out_dir: Path) -> tuple[float, float, str, int]:
+    """Seconds per step (wall, CPU), status and steps of the full run loop: simulate() plus its HDF5 log.
+
+    The plant is built untimed (it is per run, not per step); the timed interval starts with creating the log file
+    and ends when it is closed and renamed, so every byte of logging is paid for.
+    """
+    from tvblf_cli.logio import LogWriter
+    from tvblf_cli.simulate import build_plant, log_columns, simulate
+
+    plant = build_plant(loaded.scenario)
+    path = out_dir / f"{loaded.scenario.name}.h5"
+
+    def go() -> tuple[str, int]:
+        writer = LogWriter(path, log_columns(plant))
+        try:
+            out = simulate(plant, writer)  # (status, reason, steps, ...)
+            writer.finish()
+        except BaseException:
+            writer.abort()
+            raise
+        return out[0], out[2]
+
+    wall, cpu, (status, steps) = _timed(go)
+    path.unlink(missing_ok=True)
+    steps = max(int(steps), 1)
+    return wall / steps, cpu / steps, status, steps
+
+
+def _kind_overrides(loaded: Any, kind: str) -> list[str]:
+    """Overrides giving the scenario the law ``kind``: itself for its own kind, else that kind's defaults."""
+    return [] if loaded.scenario.controller.kind == kind else [f"controller={{kind: {kind}}}"]
+
+
+def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """Bare step and every registered controller kind, with and without logging, interleaved repeat by repeat."""
+    from tvblf_cli.controllers import REGISTRY
+
+    base = _load(opts.scenario, [])
+    dt = base.scenario.simulation.timestep
+    duration = [f"duration={n_steps * dt!r}"]
+    kinds = list(REGISTRY)
+    scen: dict[tuple[str, bool], Any] = {}
+    for kind in kinds:
+        over = _kind_overrides(base, kind) + duration
+        scen[(kind, True)] = _load(opts.scenario, over)
+        scen[(kind, False)] = _load(opts.scenario, over + [f"simulation.log_every={n_steps}"])
+    bare_loaded = _load(opts.scenario, duration)
+    samples: dict[str, list[tuple[float, float]]] = {"bare": []}
+    status: dict[tuple[str, bool], tuple[str, int]] = {}
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-") as tmp:
+        out = Path(tmp)
+        # Warm-up (JIT cache load, first-touch of buffers, file system): untimed.
+        bare_step(bare_loaded, min(n_steps, 1000))
+        for key in scen:
+            closed_loop_step(scen[key], out)
+        for r in range(opts.repeats):
+            log(f"repeat {r + 1}/{opts.repeats}")
+            samples["bare"].append(bare_step(bare_loaded, n_steps))
+            for (kind, with_log), loaded in scen.items():
+                wall, cpu, st, steps = closed_loop_step(loaded, out)
+                samples.setdefault(f"{kind}/{'log' if with_log else 'nolog'}", []).append((wall, cpu))
+                status[(kind, with_log)] = (st, steps)
+    bare_wall = min(w for w, _ in samples["bare"])
+    bare_cpu = min(c for _, c in samples["bare"])
+    result: dict[str, Any] = {
+        "n_steps": n_steps,
+        "repeats": opts.repeats,
+        "bare_step_us": bare_wall * 1e6,
+        "bare_step_cpu_us": bare_cpu * 1e6,
+        "bare_steps_per_s": 1.0 / bare_wall,
+        "controllers": {},
+    }
+    for kind in kinds:
+        row: dict[str, Any] = {}
+        for with_log, tag in ((True, "log"), (False, "nolog")):
+            s = samples[f"{kind}/{tag}"]
+            wall = min(w for w, _ in s)
+            cpu = min(c for _, c in s)
+            st, steps = status[(kind, with_log)]
+            row.update({
+                f"{tag}_step_us": wall * 1e6,
+                f"{tag}_step_cpu_us": cpu * 1e6,
+                f"{tag}_ratio": wall / bare_wall,
+                f"{tag}_steps_per_s": 1.0 / wall,
+                f"{tag}_status": st,
+                f"{tag}_steps": steps,
+            })
+        result["controllers"][kind] = row
+    return result
+
+
+def _child_rusage(cmd: list[str], env: dict[str, str] | None = None) -> tuple[int, float, float, str]:
+    """Run ``cmd``; return (exit code, wall s, peak RSS MB of that child alone, stderr)."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    assert proc.stderr is not None
+    # wait4 reports the resource use of exactly this child (RUSAGE_CHILDREN would be the max over all children).
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    rss_kb = usage.ru_maxrss  # kilobytes on Linux
+    if sys.platform == "darwin":  # pragma: no cover - bytes on macOS
+        rss_kb /= 1024
+    return proc.returncode, wall, rss_kb / 1024.0, err
+
+
+def _tvblf_cmd(*args: str) -> list[str]:
+    return [sys.executable, "-m", "tvblf_cli", *args]
+
+
+def whole_process(opts: BenchOptions) -> dict[str, Any]:
+    """Wall time of ``tvblf run SCENARIO`` as a process, warm caches (one unmeasured run first)."""
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-") as tmp:
+        cmd = _tvblf_cmd("run", str(opts.scenario), "--out", tmp, "--quiet")
+        walls = []
+        rss = 0.0
+        # The JIT cache on disk is warm already (this process loaded it); the first full-mode run also warms the
+        # operating system's file caches and is not counted.
+        for r in range(opts.process_repeats + (0 if opts.quick else 1)):
+            code, wall, peak, err = _child_rusage(cmd)
+            if code != 0:
+                raise ScenarioError(f"{opts.scenario}: tvblf run failed (exit {code}): {err.strip()[-300:]}")
+            if r > 0 or opts.quick:
+                walls.append(wall)
+                rss = max(rss, peak)
+        log_path = next(Path(tmp).glob("*.h5"))
+        from tvblf_cli.logio import read_log
+
+        attrs = read_log(log_path, datasets=["time"]).attrs
+    return {"process_s": min(walls), "process_s_all": walls, "process_peak_rss_mb": rss,
+            "in_log_wall_time_s": float(attrs.get("wall_time_s", float("nan")))}
+
+
+_PHASES_SCRIPT = r"""
+import json, sys, time
+t = {"start": time.perf_counter()}
+import tvblf_cli.cli
+t["import_cli"] = time.perf_counter()
+from tvblf_cli.scenario import load_scenario
+t["import_scenario"] = time.perf_counter()
+import tvblf_cli.simulate as S
+t["import_simulate"] = time.perf_counter()
+loaded = load_scenario(sys.argv[1])
+t["load_scenario"] = time.perf_counter()
+plant = S.build_plant(loaded.scenario)
+t["build_plant"] = time.perf_counter()
+from tvblf_cli.logio import LogWriter
+import pathlib
+out = pathlib.Path(sys.argv[2]) / "phases.h5"
+one = S.build_plant(load_scenario(sys.argv[1], ["duration=0.001"]).scenario)
+w = LogWriter(out, S.log_columns(one)); S.simulate(one, w); w.abort()
+t["jit_cache_load"] = time.perf_counter()
+w = LogWriter(out, S.log_columns(plant)); S.simulate(plant, w)
+t["simulate"] = time.perf_counter()
+w.set_attrs(S.provenance(loaded)); w.finish()
+t["provenance_and_close"] = time.perf_counter()
+keys = list(t)
+print(json.dumps({k: t[k] - t[p] for p, k in zip(keys, keys[1:])}))
+"""
+
+
+def startup_phases(opts: BenchOptions) -> dict[str, float]:
+    """Where a fresh process spends its time before, during and after the loop (seconds per phase)."""
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-") as tmp:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], check=True)
+        interpreter = time.perf_counter() - t0
+        out = subprocess.run([sys.executable, "-c", _PHASES_SCRIPT, str(opts.scenario), tmp], capture_output=True,
+                             text=True, check=False)
+        if out.returncode != 0:
+            raise ScenarioError(f"{opts.scenario}: start-up measurement failed: {out.stderr.strip()[-300:]}")
+    phases = json.loads(out.stdout.strip().splitlines()[-1])
+    return {"python_interpreter": interpreter, **phases}
+
+
+def long_run_memory(opts: BenchOptions) -> dict[str, Any]:
+    """Peak RSS of ``tvblf run`` at ``long_duration`` (log_every ``long_log_every``), and of a 1/60 as long run."""
+    res: dict[str, Any] = {"duration_s": opts.long_duration, "log_every": opts.long_log_every}
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-") as tmp:
+        for label, duration in (("short", opts.long_duration / 60.0), ("long", opts.long_duration)):
+            out = Path(tmp) / label
+            cmd = _tvblf_cmd("run", str(opts.scenario), f"duration={duration!r}",
+                             f"simulation.log_every={opts.long_log_every}", "--out", str(out), "--quiet")
+            code, wall, peak, err = _child_rusage(cmd)
+            if code not in (0, 3):
+                raise ScenarioError(f"{opts.scenario}: long run failed (exit {code}): {err.strip()[-300:]}")
+            files = list(out.glob("*.h5"))
+            res[f"{label}_duration_s"] = duration
+            res[f"{label}_peak_rss_mb"] = peak
+            res[f"{label}_wall_s"] = wall
+            res[f"{label}_exit_code"] = code
+            res[f"{label}_log_mb"] = files[0].stat().st_size / 1e6 if files else 0.0
+    res["peak_rss_mb"] = res["long_peak_rss_mb"]
+    res["growth_mb"] = res["long_peak_rss_mb"] - res["short_peak_rss_mb"]
+    return res
+
+
+def machine_info() -> dict[str, Any]:
+    import h5py
+    import mujoco
+    import numba
+    import numpy
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return {
+        "cpu": cpu,
+        "cpus": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "numba": numba.__version__,
+        "numpy": numpy.__version__,
+        "h5py": h5py.__version__,
+    }
+
+
+def _load_average() -> list[float]:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:  # pragma: no cover
+        return []
+
+
+def check_targets(res: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets, each with the measured value, its limit and whether it is met."""
+    out: list[dict[str, Any]] = []
+
+    def add(name: str, value: float, limit: float) -> None:
+        out.append({"target": name, "value": value, "limit": limit, "met": bool(value <= limit)})
+
+    ctl = res["controllers"]
+    main_kind = res["scenario_controller"]
+    if main_kind in ctl:
+        add(f"{main_kind} loop with logging / bare mj_step", ctl[main_kind]["log_ratio"], TARGET_RATIO_LOG)
+        add(f"{main_kind} loop without logging / bare mj_step", ctl[main_kind]["nolog_ratio"], TARGET_RATIO_NOLOG)
+    for kind, row in ctl.items():
+        add(f"{kind} loop with logging / bare mj_step", row["log_ratio"], TARGET_RATIO_ANY_KIND)
+    if main_kind in ctl:
+        add("simulated part of the scenario (s)", res["scenario_simulated_s"], TARGET_SIM_S)
+    if "process" in res:
+        add("tvblf run as a whole process, warm caches (s)", res["process"]["process_s"], TARGET_PROCESS_S)
+    if "memory" in res:
+        add(f"peak RSS of a {res['memory']['duration_s']:g} s run, log_every {res['memory']['log_every']} (MB)",
+            res["memory"]["peak_rss_mb"], TARGET_PEAK_RSS_MB)
+    return out
+
+
+def run_bench(opts: BenchOptions, log: Callable[[str], None] = lambda s: None) -> dict[str, Any]:
+    """Measure everything; return one JSON-serialisable dict (printed by the CLI, written by --json)."""
+    if not opts.scenario.exists():
+        raise ScenarioError(f"{opts.scenario}: no such file (give a scenario with --scenario)")
+    base = _load(opts.scenario, [])
+    n_steps = opts.steps or base.scenario.n_steps
+    res: dict[str, Any] = {
+        "tvblf_bench_version": 1,
+        "quick": opts.quick,
+        "machine": machine_info(),
+        "load_average_before": _load_average(),
+        "scenario": str(opts.scenario),
+        "scenario_controller": base.scenario.controller.kind,
+        "scenario_steps": base.scenario.n_steps,
+        "timestep_s": base.scenario.simulation.timestep,
+    }
+    log("timing the bare step and every controller kind ...")
+    res.update(controller_costs(opts, n_steps, log))
+    main = res["controllers"].get(res["scenario_controller"])
+    if main is not None:
+        res["scenario_simulated_s"] = main["log_step_us"] * 1e-6 * base.scenario.n_steps
+    log("timing tvblf run as a whole process ...")
+    res["process"] = whole_process(opts)
+    res["startup"] = startup_phases(opts)
+    if opts.memory:
+        log(f"peak memory of a {opts.long_duration:g} s run ...")
+        res["memory"] = long_run_memory(opts)
+    res["load_average_after"] = _load_average()
+    res["targets"] = check_targets(res)
+    return res
