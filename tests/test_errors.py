@@ -165,6 +165,8 @@ CASES = [
          scen({"robot": {"initial": {"q": 0.5}}, "envelope": _funnel(0.1)})),
     Case("envelope-excludes-reference", "envelope: k_a (reference minus lower edge) is",
          scen({"envelope": {"lower": {"scale": 1.0, "offset": 0.1}}})),
+    Case("reference-overflows", "trajectory: the reference velocity of joint1 is inf at t = 0 s",
+         scen({"trajectory": {"amplitude": 1e308, "frequency": 1e10}})),
     Case("p-too-large", "controller.p: Input should be less than or equal to 8 (got 9)", scen({"controller": {"p": 9}})),
     Case("log-every-zero", "simulation.log_every: Input should be greater than or equal to 1 (got 0)",
          scen({"simulation": {"log_every": 0}})),
@@ -203,6 +205,7 @@ CASES = [
     Case("extends-missing", "extends: 'nowhere.yaml' not found (looked for ", "extends: nowhere.yaml\nname: a\n"),
     Case("extends-not-a-path", "extends: expected a path or a list of paths", "extends: 3\nname: a\n"),
     Case("extends-nul", "extends: 'a\\x00b' is not a usable path", 'extends: "a\\0b"\nname: a\n'),
+    Case("extends-device", "/dev/zero: not a regular file", "extends: /dev/zero\nname: a\n", in_file="/dev/zero"),
     Case("extends-too-deep", "extends: more than 16 levels", "extends: p0.yaml\nname: a\n",
          files={f"p{i}.yaml": f"extends: p{i + 1}.yaml\n" for i in range(20)} | {"p20.yaml": "seed: 1\n"},
          in_file="p14.yaml"),
@@ -253,7 +256,7 @@ def test_bad_scenario_input(case: Case, tmp_path: Path, monkeypatch, capsys):
     assert code == 2, err
     assert len(lines) == 1, err
     assert "Traceback" not in err and out == ""
-    named = target if case.text is None or case.in_file == "case.yaml" else tmp_path / case.in_file
+    named = target if case.text is None or case.in_file == "case.yaml" else tmp_path / case.in_file  # abs stays
     assert lines[0].startswith(f"tvblf: error: {named}") or lines[0].startswith(f"tvblf: error: {named.resolve()}")
     assert case.expected in lines[0], lines[0]
     assert list(tmp_path.glob("MUJOCO_LOG.TXT")) == []

@@ -153,10 +153,15 @@ def _read_text(path: Path) -> str:
             raise ScenarioError(f"{path}: no such file")
         if path.is_dir():
             raise ScenarioError(f"{path}: is a directory, expected a scenario YAML file")
+        if not path.is_file():  # /dev/zero, a FIFO, a terminal: reading could block or never end
+            raise ScenarioError(f"{path}: not a regular file, expected a scenario YAML file")
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
             raise ScenarioError(f"{path}: file is {size} bytes; scenario files are limited to {MAX_FILE_BYTES} bytes")
-        raw = path.read_bytes()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)  # the file may have grown since stat
+        if len(raw) > MAX_FILE_BYTES:
+            raise ScenarioError(f"{path}: scenario files are limited to {MAX_FILE_BYTES} bytes")
     except (OSError, ValueError) as exc:  # unreadable, a name too long, an embedded NUL ...
         raise ScenarioError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
     if b"\x00" in raw:

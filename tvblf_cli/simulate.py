@@ -109,7 +109,18 @@ def _check_envelope(scenario: Scenario, q0: np.ndarray, n: int) -> None:
     """The constraint must be feasible: k_a, k_b > 0 along the reference, and the initial state strictly inside."""
     times = np.linspace(0.0, scenario.duration, min(20001, scenario.n_steps + 1))
     qd, dqd, ddqd, _ = reference.sample(scenario.trajectory, times, n)
+    for label, block in (("position", qd), ("velocity", dqd), ("acceleration", ddqd)):
+        bad = np.argwhere(~np.isfinite(block))
+        if bad.size:
+            k, j = bad[0]
+            raise ScenarioError(f"trajectory: the reference {label} of {JOINT_NAMES[j]} is {block[k, j]} at "
+                                f"t = {times[k]:.4g} s; use amplitudes and frequencies whose products stay finite")
     lower, upper, env = envelope.sample(scenario.envelope, qd, dqd, ddqd, times)
+    bad = np.argwhere(~np.isfinite(env).all(axis=1) | ~np.isfinite(lower) | ~np.isfinite(upper))
+    if bad.size:
+        k, j = bad[0]
+        raise ScenarioError(f"envelope: non-finite edge or edge rate for {JOINT_NAMES[j]} at t = {times[k]:.4g} s; "
+                            "use parameters whose products stay finite")
     for label, block in (("k_a (reference minus lower edge)", env[:, 0, :]), ("k_b (upper edge minus reference)", env[:, 3, :])):
         bad = np.argwhere(block <= 0.0)
         if bad.size:
