@@ -192,7 +192,7 @@ def _fmt(v: float) -> str:
 def _fmt_ratio(v: float) -> str:
     if not math.isfinite(v):
         return "-" if math.isnan(v) else ("x inf" if v > 0 else "x -inf")
-    return f"x{v:.3g}"
+    return f"x{v:.4g}"
 
 
 def format_table(cmp: Comparison) -> str:
