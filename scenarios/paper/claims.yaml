@@ -1,0 +1,119 @@
+# The article's claims, each judged by measurements on our runs (tvblf reproduce; format in tvblf_cli/claims.py).
+#
+# `expected` is our current finding. `tvblf reproduce` exits 1 when a verdict differs from it, so a change of
+# finding is a reviewed edit of this file, never a change of code. Thresholds are interpretations of the article's
+# words, stated in each claim's note; they were fixed from the words, not from our results.
+#
+# Metric names are those of tvblf_cli.metrics.all_metrics (docs/metrics.md). Windows are in seconds of simulated
+# time; joints are 1-based.
+
+runs:
+  fig1_tracking: {scenario: fig1_tracking.yaml, quick_duration: 10.0}
+  fig2_unconstrained: {scenario: fig2_unconstrained.yaml, quick_duration: 10.0}
+  fig3_no_sat: {scenario: fig3_no_sat.yaml, quick_duration: 10.0}
+  fig5_drag: {scenario: fig5_drag.yaml}
+  tight_envelope_tvblf: {scenario: tight_envelope_tvblf.yaml, quick_duration: 10.0}
+  tight_envelope_nn: {scenario: tight_envelope_nn.yaml, quick_duration: 10.0}
+
+claims:
+  - id: C1_tracking
+    article: >
+      "Figures 1(a) and 1(b) show that the designed control method can track the position and speed at the same
+      time, and the tracking effect is superior." (section 3.3, Fig. 1a, b)
+    figure: figures/fig1/position_error.png
+    criteria:
+      - {kind: threshold, run: fig1_tracking, metric: max_e1, window: {start: 2.0}, op: "<", value: 0.02}
+      - {kind: threshold, run: fig1_tracking, metric: rms_de1, window: {start: 2.0}, op: "<", value: 0.02}
+    expected: reproduced
+    note: >
+      "Tracks" is read as: after a 2 s transient, every joint's position error stays below 0.02 rad (about 1.1 deg,
+      2 % of the 1 rad amplitude) and its RMS velocity error below 0.02 rad/s.
+
+  - id: C2_constraint
+    article: >
+      "By Lemma 2, the output state is contained in the constraints which satisfy -k_a < e_1 < k_b." (section 3.1;
+      the output constraint k_lower(t) <= theta(t) <= k_upper(t))
+    figure: figures/fig1/position_error.png
+    criteria:
+      - {kind: threshold, run: fig1_tracking, metric: min_margin, window: {start: 0.0}, op: ">", value: 0.0}
+      - {kind: threshold, run: fig5_drag, metric: min_margin, window: {start: 0.0}, op: ">", value: 0.0}
+    expected: reproduced
+    note: >
+      Every joint stays strictly inside the article's affine envelope for the whole run, with and without the drag.
+      The envelope is wide (k_a, k_b > 2.3 rad), so this says little about the barrier; claim C7 tests a binding one.
+
+  - id: C3_chattering
+    article: >
+      "Figures 1(c) and 2(a) show that the output acceleration oscillation of the proposed algorithm is obviously
+      alleviated, thus suppressing chattering, as shown in Figures 1(d) and 2(b)." (section 3.3; the baseline is
+      "the unconstrained neural network control" tuned to similar tracking accuracy)
+    figure: figures/fig2/acceleration.png
+    criteria:
+      - {kind: similar, runs: [fig1_tracking, fig2_unconstrained], metric: rms_e1, rel_tol: 0.05}
+      - {kind: ordering, lower: fig1_tracking, higher: fig2_unconstrained, metric: hf_ddq, factor: 0.9}
+      - {kind: ordering, lower: fig1_tracking, higher: fig2_unconstrained, metric: tv_tau, factor: 0.9}
+    expected: not_reproduced
+    note: >
+      "Similar accuracy" is read as RMS position errors within 5 % on every joint; "obviously alleviated" as at
+      least 10 % less high-frequency (> 10 Hz) acceleration power and torque total variation on every joint.
+
+  - id: C4_fitting
+    article: >
+      "Figures 1(e) and 2(c) show that the dynamics model designed in this paper is easier to fit, thus indirectly
+      alleviating the chattering phenomenon." (section 3.3)
+    figure: figures/fig2/estimate.png
+    criteria:
+      - {kind: ordering, lower: fig1_tracking, higher: fig2_unconstrained, metric: rms_n_err, factor: 0.9}
+      - {kind: threshold, run: fig1_tracking, metric: rms_n_err, per: rms_n_true, op: "<", value: 0.5}
+    expected: not_reproduced
+    note: >
+      "Easier to fit" is read as a fitting error (RMS of n_hat - n_true) at least 10 % smaller than the baseline's on
+      every joint, and a fit worth the name: the error at most half the RMS of the term being fitted.
+
+  - id: C5_saturation
+    article: >
+      "Figures 3 and 1(a) show that using the saturation function as the robust term can improve the tracking
+      accuracy (for example, the tracking accuracy of joint 6 is significantly improved)" (section 3.3)
+    figure: figures/fig3/position_error.png
+    criteria:
+      - {kind: ordering, lower: fig1_tracking, higher: fig3_no_sat, metric: rms_e1, factor: 1.0}
+    expected: reproduced
+    note: >
+      The sat term must lower the RMS position error on every joint, by any amount.
+
+  - id: C5b_saturation_joint6
+    article: >
+      "... for example, the tracking accuracy of joint 6 is significantly improved" (section 3.3, Fig. 3 vs 1a)
+    figure: figures/fig3/position_error.png
+    criteria:
+      - {kind: ordering, lower: fig1_tracking, higher: fig3_no_sat, metric: rms_e1, joints: [6], factor: 0.9}
+    expected: not_reproduced
+    note: >
+      "Significantly improved" is read as at least 10 % lower RMS position error on joint 6.
+
+  - id: C6_drag
+    article: >
+      "Figures 5(a) and 5(b) show that the proposed algorithm can still track the joint position and joint velocity
+      of the manipulator under obvious external interference and the tracking accuracy is high." (section 3.3;
+      a 10 kg object dragged during about [4.5, 14] s)
+    figure: figures/fig5/position_error.png
+    criteria:
+      - {kind: threshold, run: fig5_drag, metric: max_e1, window: {start: 4.5, end: 14.0}, op: "<", value: 0.02}
+      - {kind: threshold, run: fig5_drag, metric: rms_de1, window: {start: 4.5, end: 14.0}, op: "<", value: 0.02}
+    expected: reproduced
+    note: >
+      The bounds of C1 (0.02 rad, 0.02 rad/s), applied during the drag.
+
+  - id: C7_binding_envelope
+    article: >
+      Implied, never shown: the barrier Lyapunov function exists to keep the output inside a time-varying constraint
+      (sections 3.1-3.2), so with an envelope tight enough to bind, the proposed law keeps theta inside it while the
+      unconstrained baseline does not.
+    figure: figures/tight/position_error.png
+    criteria:
+      - {kind: threshold, run: tight_envelope_tvblf, metric: min_margin, window: {start: 0.0}, op: ">", value: 0.0}
+      - {kind: threshold, run: tight_envelope_nn, metric: violations, window: {start: 0.0}, op: ">", value: 0.0,
+         require: any}
+    expected: reproduced
+    note: >
+      Both runs use a funnel shrinking to +-1 mrad around sin t, five times narrower than the errors of Fig. 1.

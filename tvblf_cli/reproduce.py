@@ -1,0 +1,279 @@
+"""`tvblf reproduce`: run every experiment of the article, check each claim, draw the figures, write a report.
+
+The claims and the runs they need are data (scenarios/paper/claims.yaml, see :mod:`tvblf_cli.claims`). This
+module only orchestrates: run the scenarios, evaluate the claims on the logs, plot, render, and write
+``report.md`` and ``claims.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from tvblf_cli.claims import ClaimResult, ClaimsFile, Window, dump_claims_json, evaluate, load_claims
+from tvblf_cli.errors import Interrupted, SimulationDiverged, TvblfError
+from tvblf_cli.logio import RunLog, read_log
+
+PAPER_DIR = Path(__file__).resolve().parent.parent / "scenarios" / "paper"
+
+
+@dataclass
+class RunOutcome:
+    name: str
+    scenario: str
+    path: Path | None
+    status: str
+    reason: str = ""
+    duration: float | None = None
+    quick: bool = False
+    wall_s: float = 0.0
+
+
+@dataclass
+class Reproduction:
+    out: Path
+    runs: dict[str, RunOutcome]
+    results: list[ClaimResult]
+    figures: dict[str, list[Path]] = field(default_factory=dict)
+    figure_errors: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+    quick: bool = False
+
+    @property
+    def all_completed(self) -> bool:
+        return all(r.status == "completed" for r in self.runs.values())
+
+    @property
+    def changed(self) -> list[ClaimResult]:
+        return [r for r in self.results if not r.as_expected]
+
+    @property
+    def ok(self) -> bool:
+        return self.all_completed and not self.changed and not self.figure_errors
+
+
+def slice_log(log: RunLog, start: float, end: float | None) -> RunLog:
+    """The rows of ``log`` with start <= t <= end (a view for metrics over a window)."""
+    t = log.time
+    mask = t >= start - 1e-12
+    if end is not None:
+        mask &= t <= end + 1e-12
+    data = {k: v[mask] for k, v in log.data.items()}
+    return RunLog(log.path, log.attrs, data, log.dataset_attrs)
+
+
+def _metric_lookup(logs: dict[str, RunLog]) -> Callable[[str, str, Window], np.ndarray]:
+    from tvblf_cli import metrics
+
+    cache: dict[tuple[str, float, float | None], dict[str, np.ndarray]] = {}
+
+    def metric_of(run: str, metric: str, window: Window) -> np.ndarray:
+        key = (run, window.start, window.end)
+        if key not in cache:
+            log = logs.get(run)
+            if log is None:
+                raise TvblfError(f"claims: run {run!r} has no log (it failed to start)")
+            part = slice_log(log, window.start, window.end)
+            if len(part.time) == 0:
+                raise TvblfError(f"claims: run {run!r} has no rows in t in [{window.start}, {window.end}]")
+            cache[key] = metrics.all_metrics(part, after=window.start)
+        values = cache[key]
+        if metric not in values:
+            raise TvblfError(f"claims: unknown metric {metric!r} (known: {', '.join(sorted(values))})")
+        return np.asarray(values[metric], dtype=float)
+
+    return metric_of
+
+
+def run_all(spec: ClaimsFile, claims_path: Path, out: Path, quick: bool,
+            progress: Callable[[str], None] | None = None) -> tuple[dict[str, RunOutcome], dict[str, RunLog]]:
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.simulate import run
+
+    runs_dir = out / "runs"
+    outcomes: dict[str, RunOutcome] = {}
+    logs: dict[str, RunLog] = {}
+    for name, rs in spec.runs.items():
+        scenario_path = (claims_path.parent / rs.scenario).resolve()
+        overrides = [f"name={name}"]
+        use_quick = quick and rs.quick_duration is not None
+        if use_quick:
+            overrides.append(f"duration={rs.quick_duration}")
+        loaded = load_scenario(scenario_path, overrides)
+        if progress:
+            progress(f"run {name} ({loaded.scenario.duration:g} s simulated)")
+        started = time.perf_counter()
+        try:
+            result = run(loaded, runs_dir)
+            status, reason, path = result.status, result.reason, result.path
+        except (SimulationDiverged, Interrupted) as exc:
+            path = runs_dir / f"{name}.h5"
+            status = "diverged" if isinstance(exc, SimulationDiverged) else "interrupted"
+            reason = str(exc)
+            if isinstance(exc, Interrupted):
+                raise
+        outcomes[name] = RunOutcome(name, str(scenario_path), path, status, reason, loaded.scenario.duration,
+                                    use_quick, time.perf_counter() - started)
+        logs[name] = read_log(path)
+    return outcomes, logs
+
+
+def reproduce(out: str | Path = "outputs/reproduction", quick: bool = False, claims_file: Path | None = None,
+              figures: bool = True, progress: Callable[[str], None] | None = None) -> Reproduction:
+    """Run the article's experiments, evaluate its claims and write the report. Never raises for a claim that
+    changed: the returned :class:`Reproduction` says so (``ok``)."""
+    from tvblf_cli.logio import check_writable
+
+    started = time.perf_counter()
+    out = Path(out)
+    claims_path = Path(claims_file) if claims_file is not None else PAPER_DIR / "claims.yaml"
+    spec = load_claims(claims_path)
+    check_writable(out)
+    outcomes, logs = run_all(spec, claims_path, out, quick, progress)
+    metric_of = _metric_lookup(logs)
+    results = [evaluate(claim, metric_of) for claim in spec.claims]
+    rep = Reproduction(out, outcomes, results, quick=quick)
+    if figures:
+        _make_figures(rep, logs, progress)
+    rep.wall_s = time.perf_counter() - started
+    write_report(rep)
+    return rep
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Figures (the article's, from our logs)
+
+FIGURE_SETS: tuple[tuple[str, tuple[str, ...], str], ...] = (
+    ("fig1", ("fig1_tracking",), "Fig. 1: the proposed law tracking sin t"),
+    ("fig2", ("fig1_tracking", "fig2_unconstrained"), "Fig. 2: proposed vs unconstrained NN control"),
+    ("fig3", ("fig1_tracking", "fig3_no_sat"), "Fig. 3: with and without the saturation term"),
+    ("fig5", ("fig5_drag",), "Figs. 4-5: reference and tracking during the 10 kg drag"),
+    ("tight", ("tight_envelope_tvblf", "tight_envelope_nn"), "A binding envelope: proposed vs unconstrained"),
+)
+
+
+def _make_figures(rep: Reproduction, logs: dict[str, RunLog], progress: Callable[[str], None] | None) -> None:
+    try:
+        from tvblf_cli import plotting
+    except ImportError as exc:  # pragma: no cover - plotting is part of the package
+        rep.figure_errors.append(f"plotting unavailable: {exc}")
+        return
+    for key, runs, _title in FIGURE_SETS:
+        present = [logs[r] for r in runs if r in logs]
+        if len(present) != len(runs):
+            continue
+        if progress:
+            progress(f"figures {key}")
+        try:
+            rep.figures[key] = list(plotting.save_figures(present, rep.out / "figures" / key))
+        except Exception as exc:  # a figure failing is reported, not hidden
+            rep.figure_errors.append(f"{key}: {type(exc).__name__}: {exc}")
+    drag = logs.get("fig5_drag")
+    if drag is not None:
+        try:
+            from tvblf_cli import render
+
+            if progress:
+                progress("render drag frames")
+            rep.figures["drag_frames"] = list(render.render_frames(drag, [4.5, 9.0, 14.0], rep.out / "frames"))
+        except Exception as exc:
+            rep.figure_errors.append(f"render: {type(exc).__name__}: {exc}")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Report
+
+
+def _environment() -> dict[str, Any]:
+    import h5py
+    import mujoco
+    import numba
+
+    from tvblf_cli import __version__
+
+    try:
+        import pinocchio
+
+        pin = pinocchio.__version__
+    except ImportError:  # pragma: no cover
+        pin = ""
+    return {
+        "tvblf": __version__,
+        "mujoco": mujoco.__version__,
+        "pinocchio": pin,
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "h5py": h5py.__version__,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cpus": os.cpu_count(),
+    }
+
+
+def _fmt(values: list[float]) -> str:
+    return ", ".join(f"{v:.3g}" for v in values)
+
+
+def write_report(rep: Reproduction) -> None:
+    env = _environment()
+    lines = ["# Reproduction report", ""]
+    n_ok = sum(r.verdict == "reproduced" for r in rep.results)
+    lines.append(f"{n_ok} of {len(rep.results)} claims reproduced; "
+                 f"{len(rep.changed)} verdict(s) differ from the recorded finding; "
+                 f"runs {'all completed' if rep.all_completed else 'NOT all completed'}.")
+    if rep.quick:
+        lines.append("")
+        lines.append("**Quick mode**: shortened durations (see the run table); verdicts may differ from a full run.")
+    lines += ["", "## Claims", ""]
+    for r in rep.results:
+        mark = "reproduced" if r.verdict == "reproduced" else "NOT reproduced"
+        changed = "" if r.as_expected else f" — **changed** (recorded: {r.claim.expected})"
+        lines.append(f"### {r.claim.id}: {mark}{changed}")
+        lines.append("")
+        lines.append(f"> {r.claim.article.strip()}")
+        lines.append("")
+        for c in r.results:
+            lines.append(f"- {'PASS' if c.passed else 'FAIL'} `{c.text}`"
+                         + (f" — value {c.value:.4g}" if c.value is not None else ""))
+            for run, vals in c.measured.items():
+                lines.append(f"  - {run}: {_fmt(vals)}")
+        if r.claim.figure:
+            lines.append(f"- figure: `{r.claim.figure}`")
+        if r.claim.note:
+            lines.append("")
+            lines.append(r.claim.note.strip())
+        lines.append("")
+    lines += ["## Runs", "", "| run | scenario | duration (s) | status | wall (s) |", "|---|---|---|---|---|"]
+    for o in rep.runs.values():
+        dur = f"{o.duration:g}" + (" (quick)" if o.quick else "")
+        status = o.status + (f": {o.reason}" if o.reason else "")
+        lines.append(f"| {o.name} | `{Path(o.scenario).name}` | {dur} | {status} | {o.wall_s:.2f} |")
+    lines += ["", "## Figures", ""]
+    for key, paths in rep.figures.items():
+        lines.append(f"- {key}: " + ", ".join(f"`{p.relative_to(rep.out)}`" for p in paths))
+    for err in rep.figure_errors:
+        lines.append(f"- error: {err}")
+    lines += ["", "## Environment", ""]
+    lines += [f"- {k}: {v}" for k, v in env.items()]
+    lines.append(f"- wall time: {rep.wall_s:.1f} s")
+    (rep.out / "report.md").write_text("\n".join(lines) + "\n")
+    payload = {
+        "quick": rep.quick,
+        "all_runs_completed": rep.all_completed,
+        "changed": [r.claim.id for r in rep.changed],
+        "claims": dump_claims_json(rep.results),
+        "runs": {k: {"scenario": v.scenario, "status": v.status, "reason": v.reason, "duration": v.duration,
+                     "quick": v.quick, "log": str(v.path) if v.path else None} for k, v in rep.runs.items()},
+        "figures": {k: [str(p) for p in v] for k, v in rep.figures.items()},
+        "figure_errors": rep.figure_errors,
+        "environment": env,
+        "wall_time_s": rep.wall_s,
+    }
+    (rep.out / "claims.json").write_text(json.dumps(payload, indent=2) + "\n")
