@@ -12,6 +12,8 @@ import sys
 import typer
 
 from tvblf_cli.commands import compare as _compare
+from tvblf_cli.commands import plot as _plot
+from tvblf_cli.commands import render as _render
 from tvblf_cli.commands import bench as _bench
 from tvblf_cli.commands import run as _run
 
@@ -30,6 +32,8 @@ app.command("validate")(_run.validate)
 app.command("schema")(_run.schema)
 app.command("bench")(_bench.bench)
 app.command("compare")(_compare.compare)
+app.command("plot")(_plot.plot)
+app.command("render")(_render.render)
 
 
 def _err(message: str) -> None:

@@ -1,0 +1,150 @@
+"""`tvblf render`: offscreen frames of the logged states, a strip figure, an optional video; one-line errors."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.conftest import PAPER
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+SIZE = (320, 240)  # small frames keep software OpenGL fast
+
+
+@pytest.fixture(scope="module")
+def log(tmp_path_factory) -> Path:
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.simulate import run
+
+    out = tmp_path_factory.mktemp("render_logs")
+    return run(load_scenario(PAPER / "fig1_tracking.yaml", ["duration=1"]), out).path
+
+
+def _main(monkeypatch, capsys, *args) -> tuple[int, str]:
+    """The console entry point in this process (the same error mapping as a real run, without a new interpreter)."""
+    import sys
+
+    from tvblf_cli.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["tvblf", *map(str, args)])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_info:
+        main()
+    return int(exit_info.value.code or 0), capsys.readouterr().err
+
+
+def _png(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def test_render_writes_frames_and_strip(run_cli, log, tmp_path):
+    res = run_cli("render", log, "--times", "0,0.5,1", "--size", f"{SIZE[0]}x{SIZE[1]}", "--out", tmp_path / "r")
+    assert res.returncode == 0, res.stderr
+    frames = sorted((tmp_path / "r").glob("frame[0-9]*.png"))
+    # the last logged row of a 1 s run at 1 ms is t = 0.999 s: the nearest logged state is shown, and named
+    assert [f.name for f in frames] == ["frame01_t000.000.png", "frame02_t000.500.png", "frame03_t000.999.png"]
+    images = [_png(f) for f in frames]
+    for img in images:
+        assert img.shape == (SIZE[1], SIZE[0], 3)
+        assert img.std() > 10.0  # floor, arm and shadow: far from a uniform (blank or black) image
+    # theta_d = sin t: the arm moves by about 0.84 rad per joint between t = 0 and t = 1, which the pictures show
+    diff = np.abs(images[0].astype(int) - images[2].astype(int)).max(axis=2)
+    assert (diff > 40).mean() > 0.01
+    strip = _png(tmp_path / "r" / "frames.png")
+    assert strip.shape[1] == round(7.16 * 300)  # double-column width at 300 dpi
+    assert strip.std() > 10.0
+
+
+def test_camera_frames_the_whole_arm(log):
+    """The automatic camera keeps every arm pixel off the image border and makes the arm a sizeable object."""
+    import mujoco
+
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.render import Scene, frame_camera, model_from_log
+
+    run_log = read_log(log)
+    model = model_from_log(run_log)
+    rows = [0, len(run_log.time) // 2, len(run_log.time) - 1]
+    qs = [run_log["state/q"][k] for k in rows]
+    cam = frame_camera(model, qs, aspect=SIZE[0] / SIZE[1])
+    scene = Scene(model, SIZE[0], SIZE[1], cam)
+    try:
+        for q in qs:
+            scene.render(q)
+            scene.renderer.enable_segmentation_rendering()
+            seg = scene.renderer.render()
+            scene.renderer.disable_segmentation_rendering()
+            body = model.geom_bodyid[np.clip(seg[:, :, 0], 0, None)]
+            arm = (seg[:, :, 1] == int(mujoco.mjtObj.mjOBJ_GEOM)) & (body > 0)
+            border = np.concatenate([arm[0], arm[-1], arm[:, 0], arm[:, -1]])
+            assert not border.any()
+            assert arm.mean() > 0.02
+    finally:
+        scene.close()
+
+
+def test_nearest_logged_time_is_used():
+    from tvblf_cli.render import nearest_rows
+
+    t = np.arange(0, 1.0005, 0.001)
+    assert nearest_rows(t, [0.0, 0.4996, 0.5004, 1.0], "x") == [0, 500, 500, 1000]
+
+
+def test_bad_input_is_one_line_exit_2(monkeypatch, capsys, log, tmp_path):
+    text = tmp_path / "notes.h5"
+    text.write_text("not a log\n")
+    cases = [
+        ((text,), "not an HDF5 file"),
+        ((log, "--times", "5"), "--times: 5 s is outside the log's time range"),
+        ((log, "--times", "a,b"), "--times: 'a' is not a number"),
+        ((log, "--camera", "nowhere"), "--camera: no camera 'nowhere'"),
+        ((log, "--size", "big"), "--size: 'big' is not WIDTHxHEIGHT"),
+        ((log, "--video", tmp_path / "v.avi", "--times", "0"), "must end in .mp4"),
+    ]
+    for args, expected in cases:
+        out = tmp_path / "out"
+        size = () if "--size" in args else ("--size", "160x120")
+        code, err = _main(monkeypatch, capsys, "render", *args, *size, "--out", out)
+        assert code == 2, (args, err)
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (args, err)
+        assert not out.exists(), args
+
+
+def test_video_has_the_frames_it_should(log, tmp_path):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    import subprocess
+
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.render import write_video
+
+    path = write_video(read_log(log), tmp_path / "run.mp4", fps=10, speed=2.0, width=160, height=128)
+    # decode with the bundled ffmpeg (imageio's own reader leaves its pipes open, a ResourceWarning here)
+    raw = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo",
+                          "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
+    frames = list(np.frombuffer(raw, np.uint8).reshape(-1, 128, 160, 3))
+    # the log spans t = 0..0.999 s; at 2x real time and 10 frames/s a frame every 0.2 s: t = 0, 0.2, ..., 0.8
+    assert len(frames) == 5
+    assert frames[0].shape == (128, 160, 3)
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).max() > 40
+
+
+def test_video_without_imageio_says_how_to_get_it(log, tmp_path, monkeypatch):
+    import sys
+
+    from tvblf_cli.errors import TvblfError
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.render import write_video
+
+    monkeypatch.setitem(sys.modules, "imageio", None)
+    monkeypatch.setitem(sys.modules, "imageio.v2", None)
+    with pytest.raises(TvblfError, match=r"pip install 'tvblf-cli\[video\]'"):
+        write_video(read_log(log), tmp_path / "run.mp4")
+    assert not (tmp_path / "run.mp4").exists()

@@ -1,0 +1,57 @@
+"""`tvblf plot`: the article's figures from one run log, or several overlaid."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+FIGURE_NAMES = ("position_error", "velocity_error", "acceleration", "acceleration_error", "torque", "estimate",
+                "reference")
+"""The same names as tvblf_cli.plotting.FIGURES (kept here so that --help needs no matplotlib import)."""
+
+
+def plot(
+    logs: Annotated[list[Path], typer.Argument(help="Run logs (.h5). Several: the figures overlay them",
+                                               show_default=False)],
+    out: Annotated[Optional[Path], typer.Option(
+        "--out", "-o", help="Output folder [default: beside the first log, <name>/figures/ or "
+                            "<name1>_vs_<name2>/figures/]", show_default=False)] = None,
+    figure: Annotated[Optional[list[str]], typer.Option(
+        "--figure", "-f", help=f"Figure to make (repeatable): {', '.join(FIGURE_NAMES)} [default: all]",
+        show_default=False)] = None,
+    fmt: Annotated[Optional[list[str]], typer.Option(
+        "--format", help="png (raster), pdf or svg (vector); repeatable [default: png]", show_default=False)] = None,
+    size: Annotated[str, typer.Option(
+        "--size", help="double: 7.16 in wide, joints in a 4 x 2 grid; single: 3.5 in wide, joints stacked")] = "double",
+    dpi: Annotated[int, typer.Option("--dpi", help="PNG resolution (at least 150)")] = 300,
+    no_title: Annotated[bool, typer.Option("--no-title", help="Leave out the figure title (for a paper)")] = False,
+) -> None:
+    """Draw the article's figures (Figs. 1, 2, 3 and 4) from run logs alone; one file per figure."""
+    from tvblf_cli.errors import TvblfError
+
+    formats = fmt or ["png"]
+    names = figure or list(FIGURE_NAMES)
+    for name in names:
+        if name not in FIGURE_NAMES:
+            raise TvblfError(f"--figure: unknown figure {name!r}; allowed: {', '.join(FIGURE_NAMES)}")
+    for f in formats:
+        if f not in ("png", "pdf", "svg"):
+            raise TvblfError(f"--format: unknown format {f!r}; allowed: png, pdf, svg")
+    if size not in ("single", "double"):
+        raise TvblfError(f"--size: unknown size {size!r}; allowed: single, double")
+    if dpi < 150 or dpi > 1200:
+        raise TvblfError(f"--dpi: {dpi} is outside the allowed range 150..1200")
+    # A directory argument is a sweep (issue 9): dispatch here to its own plotting module when it exists.
+    for path in logs:
+        if path.is_dir():
+            raise TvblfError(f"{path}: is a directory; tvblf plot takes run logs (.h5 files)")
+
+    from tvblf_cli.plotting import Style, default_out_dir, load_runs, write_figures
+
+    runs = load_runs(logs)
+    target = out if out is not None else default_out_dir(logs, runs)
+    written = write_figures(runs, target, names, formats, Style(size=size, title=not no_title), dpi=dpi)
+    for path in written:
+        typer.echo(str(path))
