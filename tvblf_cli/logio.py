@@ -217,15 +217,47 @@ class RunLog:
         return self.data[key]
 
 
-def read_log(path: str | Path, datasets: Iterable[str] | None = None) -> RunLog:
+_warned: set[tuple[str, int]] = set()
+
+
+def read_log(path: str | Path, datasets: Iterable[str] | None = None, warn: bool = True) -> RunLog:
     """Read a tvblf log, checking that it is one and of this schema version.
+
+    A log whose run diverged or was interrupted is usable (its data stop where the run stopped); with ``warn``
+    one line says so on stderr, once per file and process.
 
     Raises:
         LogFormatError: missing, unreadable, not HDF5, not a tvblf log, another schema version, or missing data.
     """
+    path = Path(path)
+    try:
+        log = _read_log(path, datasets)
+    except OSError as exc:  # permissions, a damaged file h5py opened but cannot read ...
+        raise LogFormatError(f"{path}: unreadable ({exc.strerror or exc})") from None
+    if warn and log.status != "completed":
+        _warn_status(log)
+    return log
+
+
+def _warn_status(log: RunLog) -> None:
+    import sys
+
+    try:
+        key = (str(log.path.resolve()), log.path.stat().st_mtime_ns)
+    except OSError:
+        key = (str(log.path), 0)
+    if key in _warned:
+        return
+    _warned.add(key)
+    reason = log.attrs.get("status_reason") or "no reason recorded"
+    end = f"t = {float(log.time[-1]):g} s" if "time" in log.data and len(log.time) else "no rows"
+    sys.stderr.write(f"tvblf: warning: {log.path}: the run ended {log.status!r} ({reason}); its data stop there "
+                     f"({end})\n")
+
+
+def _read_log(path: Path, datasets: Iterable[str] | None) -> RunLog:
     import h5py
 
-    path = Path(path)
     where = str(path)
     if not path.exists():
         raise LogFormatError(f"{where}: no such file")
@@ -243,18 +275,25 @@ def read_log(path: str | Path, datasets: Iterable[str] | None = None) -> RunLog:
         attrs = {k: _decode(v) for k, v in fh5.attrs.items()}
         if "schema_version" not in attrs or "scenario_yaml" not in attrs:
             raise LogFormatError(f"{where}: HDF5 file but not a tvblf run log (no schema_version/scenario_yaml attributes)")
-        version = int(attrs["schema_version"])
-        if version != SCHEMA_VERSION:
+        version = attrs["schema_version"]
+        if not isinstance(version, int) or version != SCHEMA_VERSION:
             raise LogFormatError(
                 f"{where}: schema_version {version} is not supported (this tvblf reads version {SCHEMA_VERSION})"
             )
         for key in REQUIRED_ATTRS:
             if key not in attrs:
                 raise LogFormatError(f"{where}: attribute {key!r} is missing")
+        if attrs["status"] not in STATUSES:
+            raise LogFormatError(f"{where}: attribute 'status' is {attrs['status']!r}; allowed: {', '.join(STATUSES)}")
         wanted = list(datasets) if datasets is not None else _all_datasets(fh5)
         for name in REQUIRED_DATASETS:
-            if name not in fh5:
-                raise LogFormatError(f"{where}: dataset {name!r} is missing")
+            if name not in fh5 or not isinstance(fh5[name], h5py.Dataset):
+                raise LogFormatError(f"{where}: dataset {name!r} is missing (a schema {SCHEMA_VERSION} log has "
+                                     f"{', '.join(REQUIRED_DATASETS)})")
+            ndim = 1 if name == "time" else 2
+            if fh5[name].ndim != ndim or fh5[name].dtype.kind != "f":
+                raise LogFormatError(f"{where}: dataset {name!r} has shape {fh5[name].shape} and type "
+                                     f"{fh5[name].dtype}; expected {'(T,)' if ndim == 1 else '(T, joints)'} floats")
         data: dict[str, np.ndarray] = {}
         ds_attrs: dict[str, dict[str, Any]] = {}
         for name in wanted:

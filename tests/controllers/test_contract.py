@@ -56,3 +56,47 @@ def test_runs_the_fig1_reference_to_completion_bit_identically(kind, tmp_path, w
         assert a[f"controller/{name}"].shape == (20000, 7)
     for name in a.data:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+_ALLOC_SCRIPT = """
+import sys, tempfile, yaml
+from numba.core.runtime import rtsys
+from tvblf_cli.scenario import load_scenario
+from tvblf_cli.simulate import run
+root, kinds = sys.argv[1], sys.argv[2:]
+out = tempfile.mkdtemp()
+for kind in kinds:
+    path = f"{out}/{kind}.yaml"
+    with open(path, "w") as fh:
+        yaml.safe_dump({"extends": f"{root}/configs/article.yaml", "name": kind, "duration": 1.0,
+                        "controller": {"kind": kind}}, fh)
+    counts = []
+    for duration in ("0.01", "4.0"):  # 10 and 4000 steps, both within one compiled chunk
+        run(load_scenario(path, ["duration=0.01"]), out)  # warm: compile, first-call set-up
+        before = rtsys.get_allocation_stats()
+        run(load_scenario(path, [f"duration={duration}"]), out)
+        after = rtsys.get_allocation_stats()
+        counts.append(after.alloc - before.alloc)
+    print(kind, counts[0], counts[1])
+"""
+
+
+def test_the_compiled_laws_allocate_nothing_per_step(tmp_path):
+    """Numba's runtime counts every allocation made by compiled code: a run of 4000 steps must make exactly as many
+    as a run of 10 (the per-call set-up), for every law, the model-based ones with their mjData views included."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    script = tmp_path / "alloc.py"
+    script.write_text(_ALLOC_SCRIPT)
+    env = {**os.environ, "NUMBA_NRT_STATS": "1"}
+    res = subprocess.run([sys.executable, str(script), str(ROOT), *KINDS], capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert res.returncode == 0, res.stderr
+    rows = [line.split() for line in res.stdout.strip().splitlines()]
+    assert [r[0] for r in rows] == KINDS
+    for kind, short, long in rows:
+        assert int(short) == int(long), f"{kind}: {short} allocations in 10 steps, {long} in 4000"

@@ -85,7 +85,7 @@ def _print_summary(path: Path) -> None:
     from tvblf_cli.logio import read_log
     from tvblf_cli.metrics import run_summary
 
-    log = read_log(path)
+    log = read_log(path, warn=False)  # the run's own error line already says how it ended
     if len(log.time) == 0:  # e.g. a non-finite torque at t = 0: nothing to summarise, the attributes say why
         typer.echo(f"{log.name}  [{log.controller}]  status: {log.status}\nlog: {path}  (0 rows)")
         if log.attrs.get("status_reason"):
