@@ -47,7 +47,8 @@ def test_torque_and_adaptation_match_the_written_law():
     f_hat = (S * h).sum(axis=1)
     np.testing.assert_allclose(tau, w_bar * (dalpha - k2 * e2 - e1 - 0.7 * sat + f_hat), rtol=1e-12)
     np.testing.assert_allclose(nhat, w_bar * f_hat, rtol=1e-12)
-    np.testing.assert_allclose(aux, np.vstack([alpha, dalpha, e2]), rtol=1e-12)
+    rows = [packed.aux_names.index(name) for name in ("alpha", "dalpha", "e2")]
+    np.testing.assert_allclose(aux[rows], np.vstack([alpha, dalpha, e2]), rtol=1e-12)
     np.testing.assert_allclose(S_after, S - 5.0 * 1e-3 * (h * e2[:, None] + 0.01 * S), rtol=1e-13)
 
 
@@ -70,7 +71,9 @@ def test_differs_from_the_articles_law_only_by_the_barrier_terms():
     tau_tv, nhat_tv, aux_tv = _call(tvblf_nn.compute, p_tv, S.copy(), q, dq, ddq, qd, dqd, ddqd, env)
     w_bar = np.array([100, 250, 80, 10, 5, 5, 5.0])
     e1 = q - qd
-    expected = w_bar * ((aux_tv[1] - aux_nn[1]) - 30.0 * (aux_tv[2] - aux_nn[2]) - aux_tv[3] + e1)
+    tv = {name: aux_tv[k] for k, name in enumerate(p_tv.aux_names)}
+    un = {name: aux_nn[k] for k, name in enumerate(p_nn.aux_names)}
+    expected = w_bar * ((tv["dalpha"] - un["dalpha"]) - 30.0 * (tv["e2"] - un["e2"]) - tv["barrier"] + e1)
     np.testing.assert_allclose(tau_tv - tau_nn, expected, rtol=1e-9, atol=1e-9 * np.abs(tau_tv).max())
     # the network sees q, dq, ddq, so its output is the same in both laws
     np.testing.assert_allclose(nhat_nn, nhat_tv, rtol=1e-14)

@@ -14,7 +14,7 @@ from tests.conftest import PAPER
 
 def _tau(cfg, q, dq, qd, dqd, env):
     P = tvblf_nn.pack(cfg)
-    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((5, 7))
+    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((len(P.aux_names), 7))
     z = np.zeros(7)
     tvblf_nn.compute(P.params, P.matrix, P.iparams, P.state0.copy(), 0.0, 1e-3, q, dq, z, qd, dqd, z, env, 0, 0,
                      np.zeros(10, dtype=np.int64), tau, nhat, aux)

@@ -64,12 +64,12 @@ def test_pd_law_written_out():
     packed = pd.pack(pd.PdConfig(kp=100.0, kd=[1, 2, 3, 4, 5, 6, 7], model_error={"mass_scale": 0.5}))
     rng = np.random.default_rng(4)
     q, dq, qd, dqd = (rng.uniform(-1, 1, 7) for _ in range(4))
-    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((1, 7))
+    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((len(packed.aux_names), 7))
     z = np.zeros(7)
     m, d = packed.attrs["model"], packed.attrs["data"]
     pd.compute(packed.params, packed.matrix, packed.iparams, packed.state0, 0.0, 1e-3, q, dq, z, qd, dqd, z,
                np.zeros((6, 7)), m._address, d._address, mjc.function_table(), tau, nhat, aux)
     g = 0.5 * _gravity(q)
-    np.testing.assert_allclose(aux[0], g, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(aux[packed.aux_names.index("gravity")], g, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(tau, 100.0 * (qd - q) + np.arange(1, 8) * (dqd - dq) + g, rtol=1e-10, atol=1e-10)
     assert np.all(np.isnan(nhat))

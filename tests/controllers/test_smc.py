@@ -28,7 +28,7 @@ def test_law_written_out_with_pinocchio(phi):
     packed = smc.pack(cfg)
     rng = np.random.default_rng(8)
     q, dq, qd, dqd, ddqd = (rng.uniform(-1, 1, 7) for _ in range(5))
-    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((2, 7))
+    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((len(packed.aux_names), 7))
     m, d = packed.attrs["model"], packed.attrs["data"]
     smc.compute(packed.params, packed.matrix, packed.iparams, packed.state0, 0.0, 1e-3, q, dq, np.zeros(7), qd, dqd,
                 ddqd, np.zeros((6, 7)), m._address, d._address, mjc.function_table(), tau, nhat, aux)
@@ -42,7 +42,7 @@ def test_law_written_out_with_pinocchio(phi):
     sw = np.sign(s) if phi == 0 else np.clip(s / phi, -1, 1)
     expected = pin.rnea(pm, pd, q, dq, ddqd - lam * de1) - 3.0 * sw
     np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-10 * np.abs(expected).max())
-    np.testing.assert_allclose(aux[0], s, rtol=1e-14)
+    np.testing.assert_allclose(aux[packed.aux_names.index("s")], s, rtol=1e-14)
 
 
 @pytest.fixture(scope="module")
