@@ -8,6 +8,17 @@ allocates nothing and looks up nothing by name.
 Timing convention of a log row k (time t_k = k dt): the state (q, dq) at t_k, the reference and envelope at t_k,
 the torque applied during [t_k, t_k + dt), and the acceleration ddq MuJoCo computed from that state and torque.
 Hence n_true = tau - W_bar ddq is the article's N (eq. 2) exactly, for the plant as simulated.
+
+Disturbances (:mod:`tvblf_cli.disturbances`) hook in at three places of a step. With the Euler and implicitfast
+integrators the step is split into mj_step1 (kinematics and velocities of the state at t_k) and mj_step2 (forces,
+acceleration, integration); mj_step1 + mj_step2 is bit-identical to mj_step. Between the two, the force
+disturbances are evaluated from the state at t_k and written to qfrc_applied, then the controller runs on the
+measurement pipeline's output (noise, acceleration source, delay). After mj_step2 the payloads' reaction is added
+(it needs the acceleration of the step). Row k's disturbance/tau_ext is the sum: the joint-space force the
+disturbances exert on the arm during [t_k, t_k + dt). With RK4 the plain mj_step is kept (its intermediate stages
+overwrite the kinematics); kinematics-dependent forces then call mj_fwdPosition and mj_fwdVelocity first.
+The control updates happen at the steps ``dist LS[L_NEXT]`` names: every ctrl_every steps, or a random hold under
+timing_jitter; the law's dt is the time since its previous update.
 """
 
 from __future__ import annotations
@@ -15,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from tvblf_cli import disturbances as dist_
 from tvblf_cli import envelope, mjc, reference
 from tvblf_cli.controllers import dispatch
 
@@ -53,6 +65,14 @@ LOG_BLOCKS = (
 )
 (B_Q, B_DQ, B_DDQ, B_QD, B_DQD, B_DDQD, B_LOWER, B_UPPER, B_TAU, B_TAU_CMD, B_NHAT, B_NTRUE, B_TAU_EXT) = range(13)
 N_BLOCKS = len(LOG_BLOCKS)
+MEAS_BLOCKS = (
+    ("measured/q", "rad"),
+    ("measured/dq", "rad/s"),
+    ("measured/ddq", "rad/s^2"),
+)
+"""What the controller received at its last update (held between updates), logged after the controller's aux
+signals when the scenario has measurement disturbances (sensor_noise, acceleration, delay)."""
+N_MEAS_BLOCKS = len(MEAS_BLOCKS)
 
 
 def log_width(n: int, n_aux: int) -> int:
@@ -73,13 +93,25 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
               ref_kind, ref_P, env_kind, env_P,
               ctrl_kind, CP, CX, CI, CS, cmp, cdp,
               tau_limit, w_bar, q_low, q_high,
-              work, env, aux, log, row0):  # type: ignore[no-untyped-def]
+              work, env, aux, log, row0, dist):  # type: ignore[no-untyped-def]
     """Advance physics steps k0..k1-1. Returns (status, next step, log rows written in this chunk).
 
     On a non-zero status the step that failed is the last one logged (its row holds the state before the step).
+    ``dist`` is the tuple built by ``simulate.disturbance_args`` (packed disturbances and mjData views).
     """
     n = qpos.shape[0]
+    DI, DP, DR, MB, LS, site_xmat, cdof, cdof_dot, cvel, cinert, qfrc_applied = dist
+    split = LS[dist_.L_SPLIT] != 0
+    has_force = LS[dist_.L_FORCE] != 0
+    needs_fwd = (not split) and LS[dist_.L_KIN] != 0
+    has_meas = LS[dist_.L_MEAS] != 0
+    has_payload = LS[dist_.L_PAYLOAD] != 0
+    has_jitter = LS[dist_.L_JITTER] >= 0
+    acc_last = MB[dist_.M_ACC_LAST]
+    qvel_k = MB[dist_.M_QVEL]
     n_aux = aux.shape[0]
+    meas_block = N_BLOCKS + n_aux
+    log_meas = log.shape[1] >= 1 + (N_BLOCKS + n_aux + N_MEAS_BLOCKS) * n
     qd = work[W_QD]
     dqd = work[W_DQD]
     ddqd = work[W_DDQD]
@@ -97,16 +129,34 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
     row = row0
     for k in range(k0, k1):
         t = k * dt
-        control_now = k % ctrl_every == 0
+        control_now = k >= LS[dist_.L_NEXT]
         log_now = k % log_every == 0
+        if split:
+            mjc.call_md(fn[mjc.MJ_STEP1], mp, dp)
+        if has_force:
+            if needs_fwd:
+                mjc.call_md(fn[mjc.MJ_FWDPOSITION], mp, dp)
+                mjc.call_md(fn[mjc.MJ_FWDVELOCITY], mp, dp)
+            dist_.apply_forces(DI, DP, MB, k, t, qvel, fn, mp, dp, site_xmat, tau_ext)
+            for i in range(n):
+                qfrc_applied[i] = tau_ext[i]
+        elif has_payload:
+            for i in range(n):
+                tau_ext[i] = 0.0
         if control_now or log_now:
             reference.evaluate(ref_kind, ref_P, t, qd, dqd, ddqd, dddqd)
             envelope.evaluate(env_kind, env_P, t, qd, dqd, ddqd, lower, upper, env)
         if control_now:
-            for i in range(n):
-                qm[i] = qpos[i]
-                dqm[i] = qvel[i]
-            dispatch.compute(ctrl_kind, CP, CX, CI, CS, t, dt_ctrl, qm, dqm, ddqm, qd, dqd, ddqd, env,
+            last = LS[dist_.L_LAST]
+            dt_law = dt_ctrl if last < 0 else (k - last) * dt
+            if has_meas:
+                dist_.measure(DI, DP, DR, MB, LS, k, t, dt_law, qpos, qvel, qm, dqm, ddqm)
+            else:
+                for i in range(n):
+                    qm[i] = qpos[i]
+                    dqm[i] = qvel[i]
+                    ddqm[i] = acc_last[i]
+            dispatch.compute(ctrl_kind, CP, CX, CI, CS, t, dt_law, qm, dqm, ddqm, qd, dqd, ddqd, env,
                              cmp, cdp, fn, tau_cmd, nhat, aux)
             for i in range(n):
                 v = tau_cmd[i]
@@ -119,6 +169,8 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
                     v = -lim
                 tau[i] = v
                 ctrl[i] = v
+            LS[dist_.L_LAST] = k
+            LS[dist_.L_NEXT] = k + (dist_.control_hold(DI, DR, LS, k, ctrl_every) if has_jitter else ctrl_every)
         if log_now:
             log[row, 0] = t
             _put(log, row, B_Q, n, qpos)
@@ -131,19 +183,32 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
             _put(log, row, B_TAU, n, tau)
             _put(log, row, B_TAU_CMD, n, tau_cmd)
             _put(log, row, B_NHAT, n, nhat)
-            _put(log, row, B_TAU_EXT, n, tau_ext)
             for a in range(n_aux):
                 _put(log, row, N_BLOCKS + a, n, aux[a])
-        mjc.call_md(fn[mjc.MJ_STEP], mp, dp)
-        # The acceleration of this step is the network's "measured" ddq at the next control step.
+            if log_meas:  # the measured state is logged when it can differ from the true one
+                _put(log, row, meas_block, n, qm)
+                _put(log, row, meas_block + 1, n, dqm)
+                _put(log, row, meas_block + 2, n, ddqm)
+        if has_payload:
+            for i in range(n):
+                qvel_k[i] = qvel[i]  # the integration below overwrites qvel; the payload needs the step's own
+        if split:
+            mjc.call_md(fn[mjc.MJ_STEP2], mp, dp)
+        else:
+            mjc.call_md(fn[mjc.MJ_STEP], mp, dp)
+        # The acceleration of this step is the "exact" measured ddq at the next control step.
         for i in range(n):
-            ddqm[i] = qacc[i]
+            acc_last[i] = qacc[i]
+        if has_payload:
+            dist_.add_payload_torque(DI, DP, MB, k, qvel_k, qacc, cdof, cdof_dot, cvel, cinert,
+                                     tau_ext)
         if log_now:
             base_ddq = 1 + B_DDQ * n
             base_nt = 1 + B_NTRUE * n
             for i in range(n):
                 log[row, base_ddq + i] = qacc[i]
                 log[row, base_nt + i] = tau[i] - w_bar[i] * qacc[i]
+            _put(log, row, B_TAU_EXT, n, tau_ext)
             row += 1
         for j in range(warn_idx.shape[0]):
             if warnings[warn_idx[j]] != warn0[j]:

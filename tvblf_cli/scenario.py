@@ -16,10 +16,10 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from tvblf_cli.controllers import REGISTRY
-from tvblf_cli.disturbances import DisturbanceSpec
+from tvblf_cli.disturbances import DisturbanceList, check_against_simulation
 from tvblf_cli.envelope import AffineEnvelope, EnvelopeSpec
 from tvblf_cli.errors import ScenarioError
 from tvblf_cli.reference import SinusoidSpec, TrajectorySpec
@@ -107,7 +107,15 @@ class Scenario(StrictModel):
     trajectory: TrajectorySpec = Field(default_factory=SinusoidSpec)
     envelope: EnvelopeSpec = Field(default_factory=AffineEnvelope)
     controller: ControllerSpec  # type: ignore[valid-type]
-    disturbances: list[DisturbanceSpec] = Field(default_factory=list)  # type: ignore[valid-type]
+    disturbances: DisturbanceList = Field(  # type: ignore[valid-type]
+        default_factory=list, description="Disturbances and imperfections, each with its window (docs/scenarios.md)")
+
+    @field_validator("disturbances")
+    @classmethod
+    def _disturbances_fit_numerics(cls, value: Any, info: ValidationInfo) -> Any:
+        if "simulation" in info.data:  # absent when simulation itself is invalid (that error is reported)
+            check_against_simulation(value, info.data["simulation"])
+        return value
 
     @model_validator(mode="after")
     def _duration_vs_step(self) -> "Scenario":

@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from tvblf_cli import __version__, SCHEMA_VERSION, envelope, loop, mjc, reference
+from tvblf_cli import __version__, SCHEMA_VERSION, disturbances, envelope, loop, mjc, reference
 from tvblf_cli.controllers import pack_controller
 from tvblf_cli.controllers.base import PackedController
 from tvblf_cli.errors import Interrupted, OutputError, ScenarioError, SimulationDiverged
@@ -66,6 +66,10 @@ class Plant:
     q_low: np.ndarray
     q_high: np.ndarray
     keep_alive: list[Any] = field(default_factory=list)
+    disturbances: Any = None
+    """The packed disturbances (:class:`tvblf_cli.disturbances.PackedDisturbances`)."""
+    scratch_data: Any = None
+    """An MjData of the plant model used only as mj_setConst's workspace when payloads are switched."""
 
 
 def build_plant(scenario: Scenario) -> Plant:
@@ -73,8 +77,12 @@ def build_plant(scenario: Scenario) -> Plant:
     import mujoco
 
     sim = scenario.simulation
-    model, data = build_mujoco(scenario.robot, sim)
+    model, data = build_mujoco(scenario.robot, sim, edit=disturbances.spec_edit(scenario.disturbances))
     n = model.nu
+    packed_dist = disturbances.pack(scenario.disturbances, model, sim.control_every, sim.integrator, scenario.seed,
+                                    scenario.n_steps, sim.timestep)
+    scratch_data = mujoco.MjData(model) if packed_dist.events else None
+    disturbances.set_payload(model, scratch_data, packed_dist, [e for e in packed_dist.events if e.step == 0])
     ref_kind, ref_P = reference.pack(scenario.trajectory, n)
     env_kind, env_P = envelope.pack(scenario.envelope, n)
     packed = pack_controller(scenario.controller, n=n, robot=scenario.robot, simulation=sim)
@@ -90,7 +98,8 @@ def build_plant(scenario: Scenario) -> Plant:
         model=model, data=data, n=n, dt=sim.timestep, ctrl_every=sim.control_every, log_every=sim.log_every,
         n_steps=scenario.n_steps, ref_kind=ref_kind, ref_P=ref_P, env_kind=env_kind, env_P=env_P,
         controller=packed, tau_limit=torque_limit_values(scenario.robot.torque_limits), w_bar=w_bar,
-        q_low=ranges[:, 0] - margin, q_high=ranges[:, 1] + margin,
+        q_low=ranges[:, 0] - margin, q_high=ranges[:, 1] + margin, disturbances=packed_dist,
+        scratch_data=scratch_data,
     )
 
 
@@ -144,7 +153,16 @@ def log_columns(plant: Plant) -> list[tuple[str, int, str]]:
     cols += [(name, n, units) for name, units in loop.LOG_BLOCKS]
     cols += [(f"controller/{name}", n, units)
              for name, units in zip(plant.controller.aux_names, plant.controller.aux_units)]
+    if plant.disturbances is not None and plant.disturbances.log_measured:
+        cols += [(name, n, units) for name, units in loop.MEAS_BLOCKS]
     return cols
+
+
+def disturbance_args(plant: Plant, packed: Any) -> tuple[Any, ...]:
+    """The loop's ``dist`` tuple: the packed arrays, then views of the mjData arrays the disturbances read."""
+    d = plant.data
+    return (packed.DI, packed.DP, packed.DR, packed.MB, packed.LS, d.site_xmat, d.cdof, d.cdof_dot, d.cvel,
+            d.cinert, d.qfrc_applied)
 
 
 class _SignalFlag:
@@ -192,22 +210,34 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     scratch = [np.zeros(n) for _ in range(4)]
     reference.evaluate(plant.ref_kind, plant.ref_P, 0.0, *scratch)
     work[loop.W_DDQM] = scratch[2]
+    # Disturbance state is per run: copies, so that a plant can be simulated again from the same start.
+    packed = plant.disturbances
+    packed = disturbances.PackedDisturbances(
+        DI=packed.DI, DP=packed.DP, DR=packed.DR.copy(), MB=packed.MB.copy(), LS=packed.LS.copy(),
+        log_measured=packed.log_measured, events=packed.events, payload_values=packed.payload_values)
+    packed.MB[disturbances.M_ACC_LAST] = scratch[2]
+    disturbances.set_payload(m, plant.scratch_data, packed, [e for e in packed.events if e.step == 0])
+    events = sorted({e.step for e in packed.events if e.step > 0})
+    dist = disturbance_args(plant, packed)
     env = np.zeros((6, n))
     aux = np.zeros((len(c.aux_names), n))
     chunk = CHUNK_STEPS * plant.log_every
     rows_per_chunk = -(-chunk // plant.log_every) + 1
-    buf = np.zeros((rows_per_chunk, loop.log_width(n, aux.shape[0])))
+    n_meas = loop.N_MEAS_BLOCKS if packed.log_measured else 0
+    buf = np.zeros((rows_per_chunk, loop.log_width(n, aux.shape[0] + n_meas)))
     k = 0
     status, reason, failed = "completed", "", -1
     while k < plant.n_steps:
-        k1 = min(plant.n_steps, k + chunk)
+        if k in events:  # a payload is picked up or dropped at this step: change the model between chunks
+            disturbances.set_payload(m, plant.scratch_data, packed, [e for e in packed.events if e.step == k])
+        k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps))
         code, k_next, rows = loop.run_chunk(
             fn, m._address, d._address, d.qpos, d.qvel, d.qacc, d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,
             plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
             c.kind_id, c.params, c.matrix, c.iparams, S, cmp, cdp,
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
-            work, env, aux, buf, 0,
+            work, env, aux, buf, 0, dist,
         )
         writer.append(buf[:rows])
         k = k_next
@@ -365,11 +395,14 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 attrs.update(status=status, status_reason=reason, status_time=status_time, steps=steps,
                              wall_time_s=wall, mujoco_warnings=mj_warnings.messages,
                              mujoco_warning_count=mj_warnings.count, torque_limits=plant.tau_limit,
-                             w_bar=plant.w_bar, armature=plant.model.dof_armature[: plant.n].copy())
+                             w_bar=plant.w_bar, armature=plant.model.dof_armature[: plant.n].copy(),
+                             disturbance_windows=plant.disturbances.attrs["windows"])
                 writer.set_attrs(attrs)
                 writer.file.require_group("controller")
                 controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
                 writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
+                writer.file.require_group("disturbance")
+                writer.set_attrs(disturbances.describe(plant.disturbances.attrs), where="disturbance")
                 path = writer.finish()
             except OSError as exc:
                 writer.abort()

@@ -108,10 +108,34 @@ def _print_summary(path: Path) -> None:
                       f"{summary['min_margin'][j]:.3f}", f"{summary['max_tau'][j]:.1f}")
     console = Console(width=110)
     console.print(table)
+    _print_disturbance_windows(console, log, joints, after)
     t_end = float(log.time[-1]) if len(log.time) else 0.0
     console.print(f"log: {path}  ({len(log.time)} rows, t = 0..{t_end:g} s, wall {log.attrs.get('wall_time_s', 0):.2f} s)")
     if log.attrs.get("status_reason"):
         console.print(f"reason: {log.attrs['status_reason']}")
+
+
+def _print_disturbance_windows(console: object, log: object, joints: list[str], settle: float) -> None:
+    """For each force or payload window inside the run: the error before, during and after it, and how long after
+    its end the error takes to return to its pre-window level (tvblf_cli.disturbances.window_summaries)."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    from tvblf_cli.disturbances import RECOVERY_HEADROOM, window_summaries
+
+    for w in window_summaries(log, settle=settle):
+        end = "end of run" if w.end is None else f"{w.end:g} s"
+        table = Table(title=escape(f"disturbance {w.index}: {w.kind} in [{w.start:g} s, {end})"),
+                      caption=escape(f"max |e1| [rad]; recovery [s]: time after the window's end until |e1| stays "
+                                     f"<= {RECOVERY_HEADROOM:g} x before"),
+                      title_justify="left", caption_justify="left")
+        for col in ("joint", f"before (t>={settle:g} s)", "during", "after", "recovery"):
+            table.add_column(escape(col), justify="left" if col == "joint" else "right")
+        for j, name in enumerate(joints):
+            rec = "not yet" if w.recovery[j] != w.recovery[j] else f"{w.recovery[j]:.3f}"
+            table.add_row(name, f"{w.before[j]:.3e}", f"{w.during[j]:.3e}", f"{w.after[j]:.3e}",
+                          rec if w.end is not None else "-")
+        console.print(table)  # type: ignore[attr-defined]
 
 
 def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
