@@ -482,3 +482,127 @@ def test_write_failure_mid_run_keeps_previous_file(tmp_path, monkeypatch):
         run(_load("duration=10"), tmp_path)
     assert final.read_bytes() == b"previous"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig1_tracking.h5"]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Logs given to compare / plot / render: refused with one line (exit 2), or, when diverged, used with a warning
+
+
+def _commands() -> set[str]:
+    from tvblf_cli import cli
+
+    return {c.name for c in cli.app.registered_commands}
+
+
+LOG_COMMANDS = [c for c in ("compare", "plot", "render") if c in _commands()]
+
+
+def _log_args(command: str, good: Path, log: Path, out: Path) -> list[str]:
+    if command == "compare":
+        return ["compare", str(good), str(log), "--after", "0", "--json", str(out / "c.json")]
+    if command == "plot":
+        return ["plot", str(log), "--out", str(out), "--figure", "position_error", "--format", "png", "--dpi", "150"]
+    return ["render", str(log), "--out", str(out), "--times", "0", "--size", "320x240"]
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    """A good log, a diverged one, one diverged before its first step, and every kind of bad file."""
+    import shutil
+
+    import h5py
+
+    from tvblf_cli.errors import SimulationDiverged
+    from tvblf_cli.simulate import run
+
+    folder = tmp_path_factory.mktemp("logs")
+    good = run(_load("duration=0.3"), folder).path
+    with pytest.raises(SimulationDiverged):
+        run(_load("duration=0.3", "name=div", "robot.armature=none", "robot.torque_limits=none"), folder)
+    with pytest.raises(SimulationDiverged):
+        run(_load("duration=0.3", "name=empty", "controller.rbf.initial_weight=1e308"), folder)
+    data = good.read_bytes()
+    (folder / "truncated.h5").write_bytes(data[: len(data) // 2])
+    (folder / "text.h5").write_text("time,q\n0,1\n")
+    (folder / "zero.h5").write_bytes(b"")
+    (folder / "folder.h5").mkdir()
+    with h5py.File(folder / "foreign.h5", "w") as f:
+        f["time"] = np.arange(3.0)
+    for name, edit in (
+        ("v9.h5", lambda f: f.attrs.__setitem__("schema_version", 9)),
+        ("no_tau.h5", lambda f: f.__delitem__("control/tau")),
+        ("bad_status.h5", lambda f: f.attrs.__setitem__("status", "exploded")),
+        ("bad_shape.h5", lambda f: (f.__delitem__("state/q"), f.__setitem__("state/q", np.zeros(len(f["time"]))))),
+    ):
+        shutil.copy(good, folder / name)
+        with h5py.File(folder / name, "a") as f:
+            edit(f)
+    return folder
+
+
+BAD_LOGS = [
+    ("missing.h5", "missing.h5: no such file"),
+    ("truncated.h5", "truncated.h5: unreadable HDF5 file (truncated or damaged?)"),
+    ("text.h5", "text.h5: not an HDF5 file (expected a tvblf run log"),
+    ("zero.h5", "zero.h5: not an HDF5 file"),
+    ("folder.h5", "folder.h5: is a directory"),
+    ("foreign.h5", "foreign.h5: HDF5 file but not a tvblf run log (no schema_version/scenario_yaml attributes)"),
+    ("v9.h5", "v9.h5: schema_version 9 is not supported (this tvblf reads version 1)"),
+    ("no_tau.h5", "no_tau.h5: dataset 'control/tau' is missing (a schema 1 log has time, state/q"),
+    ("bad_status.h5", "bad_status.h5: attribute 'status' is 'exploded'; allowed: completed, diverged, interrupted"),
+    ("bad_shape.h5", "bad_shape.h5: dataset 'state/q' has shape"),
+]
+
+
+@pytest.mark.parametrize("command", LOG_COMMANDS)
+@pytest.mark.parametrize("name, expected", BAD_LOGS, ids=[b[0] for b in BAD_LOGS])
+def test_bad_log_is_refused(logs, command, name, expected, tmp_path, monkeypatch, capsys):
+    out = tmp_path / "out"
+    out.mkdir()  # exists, so that an empty folder proves nothing was written
+    code, stdout, err = _call_main(_log_args(command, logs / "fig1_tracking.h5", logs / name, out), monkeypatch,
+                                   capsys)
+    lines = err.strip().splitlines()
+    assert code == 2, err
+    assert len(lines) == 1 and expected in lines[0], err
+    assert "Traceback" not in err
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", LOG_COMMANDS)
+def test_log_without_rows_is_refused(logs, command, tmp_path, monkeypatch, capsys):
+    """A run that diverged before its first step: its log is valid but has nothing to measure, plot or draw."""
+    out = tmp_path / "out"
+    out.mkdir()  # exists, so that an empty folder proves nothing was written
+    code, _, err = _call_main(_log_args(command, logs / "fig1_tracking.h5", logs / "empty.h5", out), monkeypatch,
+                              capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and "Traceback" not in err, err
+    assert lines[-1].startswith(f"tvblf: error: {logs / 'empty.h5'}") and "rows" in lines[-1], err
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", LOG_COMMANDS)
+def test_commands_refuse_a_bad_log_in_a_real_process(logs, command, tmp_path, run_cli):
+    out = tmp_path / "out"
+    out.mkdir()
+    res = run_cli(*_log_args(command, logs / "fig1_tracking.h5", logs / "truncated.h5", out))
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.strip().splitlines() == [
+        f"tvblf: error: {logs / 'truncated.h5'}: " + res.stderr.split(": ", 3)[-1].strip()]
+    assert "unreadable HDF5 file" in res.stderr and "Traceback" not in res.stderr
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", LOG_COMMANDS)
+def test_diverged_log_is_used_with_a_warning(logs, command, tmp_path, run_cli):
+    """The data up to the divergence are real results: each command uses them and says on stderr how the run ended."""
+    out = tmp_path / "out"
+    out.mkdir()
+    res = run_cli(*_log_args(command, logs / "fig1_tracking.h5", logs / "div.h5", out))
+    assert res.returncode == 0, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert lines == [line for line in lines if line.startswith("tvblf: warning:")] and len(lines) == 1, res.stderr
+    assert f"{logs / 'div.h5'}: the run ended 'diverged' (a joint left its mechanical range" in lines[0]
+    assert out.exists() and list(out.iterdir())  # something was written
+    if command == "compare":
+        assert "div.h5 ended 'diverged'" in res.stdout  # and the table marks the run
