@@ -387,9 +387,10 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
         if not key.strip() or any(p == "" for p in parts):
             raise ScenarioError(f"override {item!r}: empty key path")
         try:
-            value = _parse_yaml(text, f"override {item!r}") if text.strip() else None
+            value = _parse_yaml(text, "value") if text.strip() else None
         except ScenarioError as exc:
-            raise ScenarioError(f"override {item!r}: value {text!r} is not valid YAML ({exc})") from None
+            detail = str(exc)[len("value: "):]
+            raise ScenarioError(f"override {item!r}: value {text!r} is not valid YAML ({detail})") from None
         node: Any = data
         for depth, part in enumerate(parts):
             last = depth == len(parts) - 1
