@@ -444,7 +444,8 @@ def test_unwritable_out(monkeypatch, capsys):
 
 
 def test_full_disk_is_refused_before_the_run(tmp_path, monkeypatch):
-    """The log's size is known before the run: 600 000 rows x (1 + 18 blocks x 7) columns x 8 bytes = 609.6 MB."""
+    """The log's size is known before the run: 600 000 rows x (1 + 19 blocks x 7) columns x 8 bytes = 643.2 MB
+    (13 standard blocks and tvblf_nn's 6 aux signals)."""
     import shutil
     from collections import namedtuple
 
@@ -453,7 +454,7 @@ def test_full_disk_is_refused_before_the_run(tmp_path, monkeypatch):
 
     usage = namedtuple("usage", "total used free")
     monkeypatch.setattr(shutil, "disk_usage", lambda path: usage(10**9, 10**9 - 10**6, 10**6))
-    with pytest.raises(OutputError, match=r"the log needs about 609.6 MB but only 1 MB are free"):
+    with pytest.raises(OutputError, match=r"the log needs about 643.2 MB but only 1 MB are free"):
         run(_load("duration=600"), tmp_path)
     assert list(tmp_path.iterdir()) == []
 

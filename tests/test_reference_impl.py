@@ -91,9 +91,9 @@ def reference_law(c: dict, W: np.ndarray, dt: float, q, dq, ddq, qd, dqd, ddqd, 
     tau = w_bar * (dalpha - k2 * e2 - A - k3 * sat + f_hat)
     W_next = W - rbf["gamma"] * dt * (h * e2[:, None] + rbf["sigma"] * W)
     # The part of tau linear in dq (the network's dependence ignored): d/d(dq) of dalpha, -k2 e2 and -k3 sat(r).
-    dtau_ddq = -w_bar * (k1 + s + k2 + np.where(np.abs(r) < phi, k3 / phi, 0.0))
-    return dict(tau=tau, sat=sat, n_hat=w_bar * f_hat, alpha=alpha, dalpha=dalpha, e2=e2, barrier=A, s=s, dtau_ddq=dtau_ddq,
-                W=W_next)
+    dq_gain = -w_bar * (k1 + s + k2 + np.where(np.abs(r / phi) <= 1.0, k3 / phi, 0.0))
+    return dict(tau=tau, sat=sat, n_hat=w_bar * f_hat, alpha=alpha, dalpha=dalpha, e2=e2, barrier=A, s=s,
+                dq_gain=dq_gain, W=W_next)
 
 
 def replay(log) -> dict[str, np.ndarray]:
@@ -179,3 +179,13 @@ def test_compiled_law_equals_numpy_reference(case):
         assert (sat == 1.0).any() and (sat < 1.0).any(), "sat(r) should both saturate and act linearly"
         assert np.abs(ref["n_hat"]).max() > 1.0, "the network should contribute"
 
+
+def test_logged_velocity_coefficient_equals_closed_form(case):
+    """The law's dq-coefficient (controller/dq_gain, used by simulation.feedback: implicit) is its closed form."""
+    name, log, ref = case
+    rows = ref["rows"]
+    got = log["controller/dq_gain"][rows]
+    np.testing.assert_allclose(got, ref["dq_gain"], rtol=1e-12, atol=0)
+    if name == "binding":
+        # both branches of [|r| < sat_width] occur, so the indicator is tested, not just one side of it
+        assert (np.abs(ref["sat"]) == 1.0).any() and (np.abs(ref["sat"]) < 1.0).any()

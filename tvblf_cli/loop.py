@@ -45,7 +45,8 @@ STATUS_TEXT = {
 
 # Rows of the per-joint work buffer.
 W_QD, W_DQD, W_DDQD, W_DDDQD, W_LOWER, W_UPPER, W_TAU_CMD, W_TAU, W_NHAT, W_QM, W_DQM, W_DDQM, W_TAU_EXT = range(13)
-N_WORK_ROWS = 13
+W_QVEL0 = 13  # joint velocity before the step (simulation.feedback: implicit)
+N_WORK_ROWS = 14
 
 # Log row layout: time, then blocks of n columns in this order, then the controller's aux signals.
 LOG_BLOCKS = (
@@ -93,11 +94,19 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
               ref_kind, ref_P, env_kind, env_P,
               ctrl_kind, CP, CX, CI, CS, cmp, cdp,
               tau_limit, w_bar, q_low, q_high,
-              work, env, aux, log, row0, dist):  # type: ignore[no-untyped-def]
+              work, env, aux, log, row0, dist, fb_row, fb_bias):  # type: ignore[no-untyped-def]
     """Advance physics steps k0..k1-1. Returns (status, next step, log rows written in this chunk).
 
     On a non-zero status the step that failed is the last one logged (its row holds the state before the step).
     ``dist`` is the tuple built by ``simulate.disturbance_args`` (packed disturbances and mjData views).
+
+    Implicit feedback (``fb_row`` >= 0, simulation.feedback: implicit): the law's aux row ``fb_row`` holds
+    g = d(tau)/d(dq) per joint. The loop sends ctrl = tau - g dq (dq the true velocity at the update) and writes g
+    into ``fb_bias[:, 2]`` (the model's actuator_biasprm), so the actuator force ctrl + g qvel equals tau at the
+    update and implicitfast integrates its velocity part implicitly. A clipped joint gets g = 0 (a saturated drive
+    holds its limit). After the step the realised acceleration (qvel - qvel_before)/dt replaces d.qacc (which
+    holds the explicit one) and the logged tau is ctrl + g qvel, the force the integrator applied, so that
+    n_true = tau - W_bar ddq is still the article's N exactly.
     """
     n = qpos.shape[0]
     DI, DP, DR, MB, LS, site_xmat, cdof, cdof_dot, cvel, cinert, qfrc_applied = dist
@@ -125,6 +134,8 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
     dqm = work[W_DQM]
     ddqm = work[W_DDQM]
     tau_ext = work[W_TAU_EXT]
+    qvel0 = work[W_QVEL0]
+    implicit = fb_row >= 0
     dt_ctrl = dt * ctrl_every
     row = row0
     for k in range(k0, k1):
@@ -168,7 +179,16 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
                 elif v < -lim:
                     v = -lim
                 tau[i] = v
-                ctrl[i] = v
+                if implicit:
+                    g = aux[fb_row, i]
+                    if not np.isfinite(g):
+                        return NONFINITE_TORQUE, k, row - row0
+                    if v != tau_cmd[i]:
+                        g = 0.0
+                    fb_bias[i, 2] = g
+                    ctrl[i] = v - g * qvel[i]
+                else:
+                    ctrl[i] = v
             LS[dist_.L_LAST] = k
             LS[dist_.L_NEXT] = k + (dist_.control_hold(DI, DR, LS, k, ctrl_every) if has_jitter else ctrl_every)
         if log_now:
@@ -180,7 +200,8 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
             _put(log, row, B_DDQD, n, ddqd)
             _put(log, row, B_LOWER, n, lower)
             _put(log, row, B_UPPER, n, upper)
-            _put(log, row, B_TAU, n, tau)
+            if not implicit:
+                _put(log, row, B_TAU, n, tau)
             _put(log, row, B_TAU_CMD, n, tau_cmd)
             _put(log, row, B_NHAT, n, nhat)
             for a in range(n_aux):
@@ -192,10 +213,17 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
         if has_payload:
             for i in range(n):
                 qvel_k[i] = qvel[i]  # the integration below overwrites qvel; the payload needs the step's own
+        if implicit:
+            for i in range(n):
+                qvel0[i] = qvel[i]
         if split:
             mjc.call_md(fn[mjc.MJ_STEP2], mp, dp)
         else:
             mjc.call_md(fn[mjc.MJ_STEP], mp, dp)
+        if implicit:
+            for i in range(n):
+                qacc[i] = (qvel[i] - qvel0[i]) / dt
+                tau[i] = ctrl[i] + fb_bias[i, 2] * qvel[i]
         # The acceleration of this step is the "exact" measured ddq at the next control step.
         for i in range(n):
             acc_last[i] = qacc[i]
@@ -208,6 +236,8 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
             for i in range(n):
                 log[row, base_ddq + i] = qacc[i]
                 log[row, base_nt + i] = tau[i] - w_bar[i] * qacc[i]
+            if implicit:
+                _put(log, row, B_TAU, n, tau)
             _put(log, row, B_TAU_EXT, n, tau_ext)
             row += 1
         for j in range(warn_idx.shape[0]):

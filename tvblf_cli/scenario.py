@@ -62,6 +62,13 @@ class SimulationSpec(StrictModel):
     integrator: Literal["euler", "implicitfast", "rk4"] = Field(
         default="euler", description="MuJoCo integrator (euler is MuJoCo's semi-implicit Euler)"
     )
+    feedback: Literal["explicit", "implicit"] = Field(
+        default="explicit",
+        description="How the law's torque reaches the plant. 'explicit': held over the control period. 'implicit': "
+        "the part linear in the joint velocity (the law's dq_gain, if it has one) becomes the actuators' velocity "
+        "feedback, which the implicitfast integrator treats implicitly (stable at far larger steps for high-gain "
+        "laws); needs integrator: implicitfast. See docs/performance.md",
+    )
     joint_range_margin: float = Field(
         default=0.5, ge=0,
         description="The run is declared diverged when a joint leaves its mechanical range by more than this (rad)",
@@ -76,6 +83,15 @@ class SimulationSpec(StrictModel):
                     f"control_period ({self.control_period:g} s) must be a whole multiple of timestep "
                     f"({self.timestep:g} s)"
                 )
+        return self
+
+    @model_validator(mode="after")
+    def _implicit_needs_implicitfast(self) -> "SimulationSpec":
+        if self.feedback == "implicit" and self.integrator != "implicitfast":
+            raise ValueError(
+                f"feedback: implicit needs integrator: implicitfast (got {self.integrator!r}); only that integrator "
+                "treats the actuators' velocity feedback implicitly"
+            )
         return self
 
     @property

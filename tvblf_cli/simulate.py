@@ -66,6 +66,8 @@ class Plant:
     q_low: np.ndarray
     q_high: np.ndarray
     keep_alive: list[Any] = field(default_factory=list)
+    feedback: str = "explicit"
+    """simulation.feedback: 'implicit' routes the law's dq_gain through the actuators' velocity bias (loop.py)."""
     disturbances: Any = None
     """The packed disturbances (:class:`tvblf_cli.disturbances.PackedDisturbances`)."""
     scratch_data: Any = None
@@ -98,7 +100,7 @@ def build_plant(scenario: Scenario) -> Plant:
         model=model, data=data, n=n, dt=sim.timestep, ctrl_every=sim.control_every, log_every=sim.log_every,
         n_steps=scenario.n_steps, ref_kind=ref_kind, ref_P=ref_P, env_kind=env_kind, env_P=env_P,
         controller=packed, tau_limit=torque_limit_values(scenario.robot.torque_limits), w_bar=w_bar,
-        q_low=ranges[:, 0] - margin, q_high=ranges[:, 1] + margin, disturbances=packed_dist,
+        q_low=ranges[:, 0] - margin, q_high=ranges[:, 1] + margin, disturbances=packed_dist, feedback=sim.feedback,
         scratch_data=scratch_data,
     )
 
@@ -219,6 +221,9 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     disturbances.set_payload(m, plant.scratch_data, packed, [e for e in packed.events if e.step == 0])
     events = sorted({e.step for e in packed.events if e.step > 0})
     dist = disturbance_args(plant, packed)
+    # simulation.feedback: implicit: the law's velocity coefficient goes into the actuators' velocity bias
+    fb_row = c.dq_gain_aux if plant.feedback == "implicit" else -1
+    fb_bias = m.actuator_biasprm if plant.feedback == "implicit" else np.zeros((n, 10))
     env = np.zeros((6, n))
     aux = np.zeros((len(c.aux_names), n))
     chunk = CHUNK_STEPS * plant.log_every
@@ -237,7 +242,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
             c.kind_id, c.params, c.matrix, c.iparams, S, cmp, cdp,
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
-            work, env, aux, buf, 0, dist,
+            work, env, aux, buf, 0, dist, fb_row, fb_bias,
         )
         writer.append(buf[:rows])
         k = k_next

@@ -34,6 +34,13 @@ fn                       MuJoCo function table (tvblf_cli.mjc)
 tau  (n,) out            commanded joint torque (N m)
 nhat (n,) out            the law's estimate of the lumped unknown term N at torque level (N m), NaN if none
 aux  (len(aux_names), n) out   internal signals, logged as controller/<name>
+
+Velocity coefficient (optional, for ``simulation.feedback: implicit``): a law whose torque has a part linear in the
+measured velocity, tau = tau_e + g * dq with g = d(tau)/d(dq) per joint (N m s/rad; the dependence of learned
+terms such as a network's on dq ignored), writes g into one of its aux rows every call and names that row in
+``PackedController.dq_gain_aux``. In implicit mode the loop sends tau - g * dq as the control and g as the
+actuator's velocity bias, which MuJoCo's implicitfast integrator treats implicitly; at the control instant the
+actuator produces exactly tau. A law with no closed form leaves dq_gain_aux = -1 and always runs explicitly.
 """
 
 
@@ -50,6 +57,8 @@ class PackedController:
     """Inertia estimate defining the logged true N = tau - W_bar ddq; None for laws without one (logged as NaN)."""
     aux_names: tuple[str, ...] = ()
     aux_units: tuple[str, ...] = ()
+    dq_gain_aux: int = -1
+    """Index into aux_names of the row holding d(tau)/d(dq) (see COMPUTE_SIGNATURE_DOC); -1: none (explicit)."""
     needs_model: bool = False
     """True when the law calls MuJoCo on a model of its own (computed torque, gravity compensation)."""
     attrs: dict[str, object] = field(default_factory=dict)

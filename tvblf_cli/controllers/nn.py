@@ -31,8 +31,11 @@ from tvblf_cli.controllers.tvblf_nn import (
 
 KIND_ID = 1
 
-AUX_NAMES = ("alpha", "dalpha", "e2")
-AUX_UNITS = ("rad/s", "rad/s^2", "rad/s")
+AUX_NAMES = ("alpha", "dalpha", "e2", "dq_gain")
+AUX_UNITS = ("rad/s", "rad/s^2", "rad/s", "N m s/rad")
+DQ_GAIN_AUX = 3
+"""aux row of d(tau)/d(dq) = -W_bar (k1 + K2 + k3/sat_width [|r| < sat_width]) (network's dependence ignored), for
+simulation.feedback: implicit (controllers/base.py)."""
 
 
 class NnConfig(AdaptiveNnConfig):
@@ -46,11 +49,11 @@ def pack(cfg: NnConfig, n: int = 7, **_: object) -> PackedController:
     P, X, I, S0 = pack_network(cfg, n, beta=np.zeros(n), beta_outside=False, p=1)
     return PackedController(
         kind_id=KIND_ID, params=P, matrix=X, iparams=I, state0=S0, w_bar=P[_W_BAR].copy(),
-        aux_names=AUX_NAMES, aux_units=AUX_UNITS,
+        aux_names=AUX_NAMES, aux_units=AUX_UNITS, dq_gain_aux=DQ_GAIN_AUX,
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined into the loop like tvblf_nn's (docs/performance.md)
 def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, nhat, aux):  # type: ignore[no-untyped-def]
     """The compiled law (see the module docstring and controllers.base.COMPUTE_SIGNATURE_DOC)."""
     n = q.shape[0]
@@ -63,10 +66,13 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         e2 = dq[i] - alpha
         r = P[_LAM, i] * e1 + de1
         sat = r / P[_SAT, i]
+        sat_slope = P[_K3, i] / P[_SAT, i]
         if sat > 1.0:
             sat = 1.0
+            sat_slope = 0.0
         elif sat < -1.0:
             sat = -1.0
+            sat_slope = 0.0
         f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
                                e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
         w_bar = P[_W_BAR, i]
@@ -75,3 +81,4 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         aux[0, i] = alpha
         aux[1, i] = dalpha
         aux[2, i] = e2
+        aux[DQ_GAIN_AUX, i] = -w_bar * (k1 + P[_K2, i] + sat_slope)

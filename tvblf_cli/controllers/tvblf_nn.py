@@ -111,8 +111,12 @@ class TvblfNnConfig(AdaptiveNnConfig):
 _W_BAR, _K1, _K2, _K3, _LAM, _SAT, _GAMMA, _SIGMA, _WIDTH, _BETA, _BETA_OUT = range(11)
 _N_ROWS = 11
 
-AUX_NAMES = ("alpha", "dalpha", "e2", "barrier", "s")
-AUX_UNITS = ("rad/s", "rad/s^2", "rad/s", "1/rad", "1/s")
+AUX_NAMES = ("alpha", "dalpha", "e2", "barrier", "s", "dq_gain")
+AUX_UNITS = ("rad/s", "rad/s^2", "rad/s", "1/rad", "1/s", "N m s/rad")
+DQ_GAIN_AUX = 5
+"""aux row of d(tau)/d(dq) = -W_bar (k1 + s + K2 + k3/sat_width [|r| < sat_width]): the velocity enters dalpha
+(-(k1 + s)), -K2 e2 (e2 = dq - alpha) and -k3 sat(r) (r = lam e1 + dq - dq_d); the network's dependence on dq
+is ignored. Used by simulation.feedback: implicit (controllers/base.py)."""
 
 XI_GUARD = 1e-9
 """The barrier's denominator is kept >= XI_GUARD * k^(2p): at |e1| >= k the constraint is already violated and the
@@ -146,7 +150,7 @@ def pack(cfg: TvblfNnConfig, n: int = 7, **_: object) -> PackedController:
                                beta_outside=cfg.beta_placement == "outside", p=cfg.p)
     return PackedController(
         kind_id=KIND_ID, params=P, matrix=X, iparams=I, state0=S0, w_bar=P[_W_BAR].copy(),
-        aux_names=AUX_NAMES, aux_units=AUX_UNITS,
+        aux_names=AUX_NAMES, aux_units=AUX_UNITS, dq_gain_aux=DQ_GAIN_AUX,
     )
 
 
@@ -250,10 +254,13 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         A = barrier_term(e1, k, p)
         r = P[_LAM, i] * e1 + de1
         sat = r / P[_SAT, i]
+        sat_slope = P[_K3, i] / P[_SAT, i]
         if sat > 1.0:
             sat = 1.0
+            sat_slope = 0.0
         elif sat < -1.0:
             sat = -1.0
+            sat_slope = 0.0
         f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
                                e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
         w_bar = P[_W_BAR, i]
@@ -264,3 +271,4 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         aux[2, i] = e2
         aux[3, i] = A
         aux[4, i] = s
+        aux[DQ_GAIN_AUX, i] = -w_bar * (gain + P[_K2, i] + sat_slope)

@@ -63,6 +63,13 @@ def build_spec(robot: "RobotSpec", simulation: "SimulationSpec | None" = None) -
     if simulation is not None:
         spec.option.timestep = simulation.timestep
         spec.option.integrator = getattr(mujoco.mjtIntegrator, _INTEGRATORS[simulation.integrator])
+        if getattr(simulation, "feedback", "explicit") == "implicit":
+            # force = ctrl + biasprm[2] * joint velocity: the loop writes the law's velocity coefficient into
+            # model.actuator_biasprm[:, 2] each control period, and implicitfast integrates that term implicitly.
+            # With biasprm = 0 the actuator is the plain motor (force = ctrl).
+            for actuator in spec.actuators:
+                actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+                actuator.biasprm = np.zeros(10)
     return spec
 
 
