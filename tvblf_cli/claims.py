@@ -57,6 +57,9 @@ class Ordering(_CriterionBase):
     lower: str = Field(description="Run expected to have the smaller metric")
     higher: str
     factor: float = Field(default=1.0, gt=0, description="lower < factor * higher")
+    higher_window: Window | None = Field(
+        default=None, description="Window for the higher run (default: the same window); lets a run be compared "
+        "with itself at another time, e.g. after a disturbance against before it")
 
 
 class Similar(_CriterionBase):
@@ -180,15 +183,22 @@ def evaluate(claim: Claim, metric_of: Callable[[str, str, Window], np.ndarray]) 
             measured = {c.run: v.tolist()}
         elif isinstance(c, Ordering):
             lo = _select(metric_of(c.lower, c.metric, c.window), c.joints)
-            hi = _select(metric_of(c.higher, c.metric, c.window), c.joints)
+            hi_win = c.higher_window or c.window
+            hi = _select(metric_of(c.higher, c.metric, hi_win), c.joints)
             if agg:
                 red = np.max if c.require == "max" else np.mean
                 ratio = float(red(lo) / red(hi)) if red(hi) != 0 else float("inf")
                 passed, value = ratio < c.factor, ratio
             else:
                 passed, value = _reduce(lo < c.factor * hi, c.require), None
-            text = f"{c.metric}({c.lower}) < {c.factor:g} x {c.metric}({c.higher}) [{c.require} of {where}]"
-            measured = {c.lower: lo.tolist(), c.higher: hi.tolist()}
+            if c.higher_window is None:
+                text = f"{c.metric}({c.lower}) < {c.factor:g} x {c.metric}({c.higher}) [{c.require} of {where}]"
+                measured = {c.lower: lo.tolist(), c.higher: hi.tolist()}
+            else:
+                hw = f"t in [{hi_win.start:g}, {'end' if hi_win.end is None else f'{hi_win.end:g}'}] s"
+                text = (f"{c.metric}({c.lower}, {win}) < {c.factor:g} x {c.metric}({c.higher}, {hw}) "
+                        f"[{c.require} of {_joint_label(c.joints)}]")
+                measured = {f"{c.lower} {win}": lo.tolist(), f"{c.higher} {hw}": hi.tolist()}
         else:
             a = _select(metric_of(c.runs[0], c.metric, c.window), c.joints)
             b = _select(metric_of(c.runs[1], c.metric, c.window), c.joints)

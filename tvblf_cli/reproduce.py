@@ -160,31 +160,41 @@ FIGURE_SETS: tuple[tuple[str, tuple[str, ...], str], ...] = (
 
 
 def _make_figures(rep: Reproduction, logs: dict[str, RunLog], progress: Callable[[str], None] | None) -> None:
-    try:
-        from tvblf_cli import plotting
-    except ImportError as exc:  # pragma: no cover - plotting is part of the package
-        rep.figure_errors.append(f"plotting unavailable: {exc}")
-        return
+    from tvblf_cli import plotting
+
     for key, runs, _title in FIGURE_SETS:
-        present = [logs[r] for r in runs if r in logs]
-        if len(present) != len(runs):
+        if not all(r in logs for r in runs):
             continue
         if progress:
             progress(f"figures {key}")
         try:
-            rep.figures[key] = list(plotting.save_figures(present, rep.out / "figures" / key))
-        except Exception as exc:  # a figure failing is reported, not hidden
+            data = [plotting.run_data(logs[r]) for r in runs]
+            plotting.label_runs(data)
+            rep.figures[key] = plotting.write_figures(data, rep.out / "figures" / key, dpi=200)
+        except Exception as exc:  # a figure failing is reported in the verdict, not hidden
             rep.figure_errors.append(f"{key}: {type(exc).__name__}: {exc}")
     drag = logs.get("fig5_drag")
-    if drag is not None:
-        try:
-            from tvblf_cli import render
+    if drag is None:
+        return
+    if progress:
+        progress("render drag frames")
+    try:
+        from tvblf_cli import render
 
-            if progress:
-                progress("render drag frames")
-            rep.figures["drag_frames"] = list(render.render_frames(drag, [4.5, 9.0, 14.0], rep.out / "frames"))
-        except Exception as exc:
-            rep.figure_errors.append(f"render: {type(exc).__name__}: {exc}")
+        render.ensure_gl_backend()
+        frames = render.render_frames(drag, DRAG_FRAME_TIMES)
+        folder = rep.out / "frames"
+        folder.mkdir(parents=True, exist_ok=True)
+        paths = [render.save_png(f.image, folder / f"drag_t{f.time:07.3f}.png") for f in frames]
+        strip = render.strip_figure(frames, "Drag experiment (cf. the article's Figs. 3 and 6)")
+        paths.append(plotting.save_figure(strip, rep.out / "figures" / "fig6_drag_frames.png", "png", 200))
+        rep.figures["drag_frames"] = paths
+    except Exception as exc:
+        rep.figure_errors.append(f"render: {type(exc).__name__}: {exc}")
+
+
+DRAG_FRAME_TIMES = (2.0, 4.5, 9.0, 14.0)
+"""Before the drag, its start, middle and end (the article's window is about [4.5, 14] s)."""
 
 
 # ---------------------------------------------------------------------------------------------------------------

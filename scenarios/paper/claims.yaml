@@ -100,9 +100,24 @@ claims:
     criteria:
       - {kind: threshold, run: fig5_drag, metric: max_e1, window: {start: 4.5, end: 14.0}, op: "<", value: 0.02}
       - {kind: threshold, run: fig5_drag, metric: rms_de1, window: {start: 4.5, end: 14.0}, op: "<", value: 0.02}
+    expected: not_reproduced
+    note: >
+      The accuracy bounds of C1 (0.02 rad, 0.02 rad/s), applied during the drag. Joint 4's error grows to about
+      35 mrad and stays there for the whole drag (a static error of the high-gain loop, docs/paper.md section 8),
+      so "the tracking accuracy is high" does not hold by the standard of Fig. 1. The arm does complete the drag
+      and recovers (C6b).
+
+  - id: C6b_drag_recovery
+    article: >
+      "the manipulator can still complete the dragging task" (section 3.3, Fig. 6); tracking resumes after the
+      drag.
+    figure: figures/fig5/position_error.png
+    criteria:
+      - {kind: ordering, lower: fig5_drag, window: {start: 15.0, end: 20.0}, higher: fig5_drag,
+         higher_window: {start: 1.0, end: 4.5}, metric: max_e1, factor: 1.1}
     expected: reproduced
     note: >
-      The bounds of C1 (0.02 rad, 0.02 rad/s), applied during the drag.
+      One second after the drag ends, every joint's error is back within 10 % of its pre-drag maximum.
 
   - id: C7_binding_envelope
     article: >

@@ -22,6 +22,9 @@ def reproduce(
     """
     import sys
 
+    from tvblf_cli.render import ensure_gl_backend
+
+    ensure_gl_backend()  # before mujoco is imported: the drag frames render offscreen
     from rich.console import Console
 
     from tvblf_cli.reproduce import reproduce as run_reproduction
