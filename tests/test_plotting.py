@@ -269,3 +269,32 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(run_cli, monkeypatch, c
         lines = err.strip().splitlines()
         assert len(lines) == 1 and expected in lines[0], (args, err)
         assert not out.exists(), args
+
+
+def test_tick_labels_never_need_a_multiplier(logs):
+    """Joints of very different sizes share one unit (mrad/s below 1 rad/s), so no panel shows a '1e-3' offset."""
+    from tvblf_cli.plotting import Style, load_runs, plot_velocity_error
+
+    runs = load_runs([logs["fig1"]])
+    t = runs[0].time
+    runs[0].signals["state/dq"][:, 3] += 0.3 * np.sin(20 * t)  # joint 4: 0.3 rad/s, the others a few mrad/s
+    fig = plot_velocity_error(runs, Style())
+    fig.draw_without_rendering()
+    assert "mrad/s" in "".join(_texts(fig))
+    for ax in fig.axes[:7]:
+        assert ax.yaxis.get_offset_text().get_text() == ""
+
+
+def test_isolated_spike_is_clipped_and_marked_unless_the_run_failed(logs):
+    from tvblf_cli.plotting import Style, load_runs, plot_acceleration_error
+
+    runs = load_runs([logs["fig1"]])
+    # a one-sample impulse (as a force step gives): 0.1 % of this 1000-row log, below the 0.25 % clipping quantile
+    runs[0].signals["state/ddq"][500, 0] += 1000.0
+    fig = plot_acceleration_error(runs, Style())
+    lo, hi = fig.axes[0].get_ylim()
+    # the rest of joint 1's acceleration error is tens of mrad/s^2 at most: the axis must not stretch to 1000
+    assert hi < 1.0 and "peak beyond the axis" in _texts(fig)
+    runs[0].status = "diverged"
+    fig = plot_acceleration_error(runs, Style())
+    assert fig.axes[0].get_ylim()[1] > 1000.0  # a failed run's extremes are the story: never clipped

@@ -148,3 +148,42 @@ def test_video_without_imageio_says_how_to_get_it(log, tmp_path, monkeypatch):
     with pytest.raises(TvblfError, match=r"pip install 'tvblf-cli\[video\]'"):
         write_video(read_log(log), tmp_path / "run.mp4")
     assert not (tmp_path / "run.mp4").exists()
+
+
+def test_payload_and_dragged_object_are_shown_only_while_active(tmp_path):
+    """A payload body and the drawn dragged object appear in frames inside their windows and nowhere else."""
+    import mujoco
+
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.render import Scene, frame_camera, model_from_log, scene_props
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.simulate import run
+
+    path = run(load_scenario(PAPER / "fig1_tracking.yaml", [
+        "duration=1", "name=props",
+        "disturbances=[{kind: payload, mass: 5.0, start: 0.2, end: 0.4}, "
+        "{kind: drag, mass: 10.0, mu: 1.0, start: 0.6, end: 0.8}]"]), tmp_path).path
+    run_log = read_log(path)
+    props = scene_props(run_log.attrs)
+    assert [(p.kind, p.start, p.end) for p in props] == [("payload", 0.2, 0.4), ("drag", 0.6, 0.8)]
+    model = model_from_log(run_log)
+    payload_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "tvblf_payload_0")
+    assert payload_body > 0
+    rows = {t: int(round(t / 0.001)) for t in (0.1, 0.3, 0.7)}
+    q, dq = run_log["state/q"], run_log["state/dq"]
+    cam = frame_camera(model, [q[k] for k in rows.values()], aspect=SIZE[0] / SIZE[1])
+    scene = Scene(model, SIZE[0], SIZE[1], cam, props=props)
+    seen = {}
+    try:
+        for t, k in rows.items():
+            scene.render(q[k], None, dq[k], t)
+            scn = scene.renderer.scene
+            geoms = [scn.geoms[i] for i in range(scn.ngeom)]
+            payload_visible = any(g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM) and g.rgba[3] > 0.5
+                                  and model.geom_bodyid[g.objid] == payload_body for g in geoms)
+            drag_drawn = any(g.objtype == int(mujoco.mjtObj.mjOBJ_UNKNOWN) and g.type == int(mujoco.mjtGeom.mjGEOM_BOX)
+                             for g in geoms)
+            seen[t] = (payload_visible, drag_drawn)
+    finally:
+        scene.close()
+    assert seen == {0.1: (False, False), 0.3: (True, False), 0.7: (False, True)}

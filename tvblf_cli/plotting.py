@@ -305,8 +305,9 @@ def minmax_decimate(t: np.ndarray, y: np.ndarray, max_points: int) -> tuple[np.n
     return t[idx], yy
 
 
-def _scale_for(values: Iterable[np.ndarray], unit: str, small: float = 0.1) -> tuple[float, str]:
-    """A factor and unit label so that tick labels stay short: rad -> mrad when every value is below ``small``."""
+def _scale_for(values: Iterable[np.ndarray], unit: str, small: float = 1.0) -> tuple[float, str]:
+    """A factor and unit label so that tick labels stay short and never need a '1e-3' multiplier: rad -> mrad
+    when every value is below ``small`` (ticks then stay below 1000)."""
     peak = 0.0
     for v in values:
         finite = np.abs(v[np.isfinite(v)])
@@ -330,6 +331,42 @@ def _robust_limits(arrays: Iterable[np.ndarray], pad: float = 0.08) -> tuple[flo
     if span <= 0:
         span = max(abs(hi), 1.0) * 0.1
     return lo - pad * span, hi + pad * span
+
+
+SPIKE_QUANTILE = 0.0025
+"""Spike clipping: the axis covers the values between these quantiles (0.25 % of the samples on each side, 50
+samples or 50 ms of a 20 s log at 1 ms) when the full range is more than SPIKE_RATIO times wider."""
+SPIKE_RATIO = 3.0
+
+
+def _spike_limits(arrays: Sequence[np.ndarray], pad: float = 0.08) -> tuple[tuple[float, float] | None, bool]:
+    """Axis limits that leave out isolated spikes (the one-step impulse a force step puts into θ̈), and whether
+    anything was left out. Without spikes: the full range."""
+    full = _robust_limits(arrays, pad)
+    finite = np.concatenate([a[np.isfinite(a)] for a in arrays]) if arrays else np.zeros(0)
+    if full is None or finite.size < 100:
+        return full, False
+    lo, hi = (float(x) for x in np.quantile(finite, [SPIKE_QUANTILE, 1 - SPIKE_QUANTILE]))
+    span = hi - lo
+    if span <= 0 or float(finite.max() - finite.min()) <= SPIKE_RATIO * span:
+        return full, False
+    return (lo - 0.12 * span, hi + 0.12 * span), True
+
+
+def _mark_spikes(ax: "Axes", runs: Sequence[RunData], values: Sequence[np.ndarray], lims: tuple[float, float],
+                 style: Style, colors: Sequence[str] | None = None) -> None:
+    """A small triangle on the axis edge, in the curve's colour, at every time a value runs off the scale."""
+    lo, hi = lims
+    span_t = max(float(r.time[-1] - r.time[0]) for r in runs if len(r.time) > 1) if runs else 1.0
+    for i, (run, v) in enumerate(zip(runs, values)):
+        for edge, mask, marker in ((hi, v > hi, "^"), (lo, v < lo, "v")):
+            if not mask.any():
+                continue
+            times = run.time[mask]
+            keep = np.concatenate([[True], np.diff(times) > 0.005 * span_t])  # one mark per burst
+            color = colors[i] if colors is not None else RUN_COLORS[i % len(RUN_COLORS)]
+            ax.plot(times[keep], np.full(int(keep.sum()), edge), ls="none", marker=marker, ms=3.5,
+                    color=color, clip_on=False, zorder=6, label="peak beyond the axis")
 
 
 class _Canvas:
@@ -550,8 +587,12 @@ def _fit_notes(fig: "Figure") -> None:
             break
 
 
+RUN_DASHES: tuple[Any, ...] = ("-", (0, (5.0, 2.0)), (0, (1.5, 1.5)), (0, (6.0, 1.5, 1.5, 1.5)))
+"""Line style per run: later runs are drawn dashed on top, so that curves which coincide stay visible as two."""
+
+
 def _run_kw(i: int, runs: Sequence[RunData]) -> dict[str, Any]:
-    return {"color": RUN_COLORS[i % len(RUN_COLORS)], "zorder": 3 + (len(runs) - i) * 0.01}
+    return {"color": RUN_COLORS[i % len(RUN_COLORS)], "ls": RUN_DASHES[i % len(RUN_DASHES)], "zorder": 3 + i * 0.01}
 
 
 def _check_joints(runs: Sequence[RunData]) -> int:
@@ -728,7 +769,7 @@ def plot_acceleration(runs: list[RunData], style: Style) -> "Figure":
     """Fig. 1c / 2a: the output acceleration θ̈ per joint, with θ̈d for reference."""
     return _per_joint(runs, style, "Output acceleration", lambda r: r["state/ddq"], "rad/s^2", r"$\ddot\theta$",
                       r"$\ddot\theta$", reference=lambda r: r["reference/ddq"],
-                      reference_label=r"reference $\ddot\theta_d$")
+                      reference_label=r"reference $\ddot\theta_d$", clip_spikes=True)
 
 
 @_with_style
@@ -736,16 +777,25 @@ def plot_acceleration_error(runs: list[RunData], style: Style) -> "Figure":
     """Not in the article: θ̈ − θ̈d per joint. Where θ̈ and θ̈d coincide at the scale of Fig. 1c, this is where an
     oscillation (chattering) of the output acceleration shows."""
     return _per_joint(runs, style, "Acceleration error", lambda r: r["state/ddq"] - r["reference/ddq"], "rad/s^2",
-                      r"$\ddot\theta-\ddot\theta_d$", r"$\ddot\theta-\ddot\theta_d$", rms=True)
+                      r"$\ddot\theta-\ddot\theta_d$", r"$\ddot\theta-\ddot\theta_d$", rms=True,
+                      clip_spikes=True)
 
 
 def _unit_tex(unit: str) -> str:
     return unit.replace("^2", "²")
 
 
+def _limits(arrays: Sequence[np.ndarray], clip_spikes: bool) -> tuple[tuple[float, float] | None, bool]:
+    """Limits over the data, leaving isolated spikes out when asked (never for a failed run: its blow-up is the
+    point)."""
+    if clip_spikes:
+        return _spike_limits(arrays)
+    return _robust_limits(arrays), False
+
+
 def _per_joint(runs: list[RunData], style: Style, what: str, signal: Callable[[RunData], np.ndarray], unit: str,
                symbol: str, single_label: str, reference: Callable[[RunData], np.ndarray] | None = None,
-               reference_label: str = "", rms: bool = False) -> "Figure":
+               reference_label: str = "", rms: bool = False, clip_spikes: bool = False) -> "Figure":
     n = _check_joints(runs)
     canvas = _Canvas(style, _grid_height(style, n))
     fig = canvas.fig
@@ -759,11 +809,13 @@ def _per_joint(runs: list[RunData], style: Style, what: str, signal: Callable[[R
         for i, (run, v) in enumerate(zip(runs, values)):
             _line(ax, style, run.time, v[:, j] * scale, label=run.label if len(runs) > 1 else single_label,
                   **_run_kw(i, runs))
-        lims = _robust_limits([v[:, j] * scale for v in values])
+        shown = [v[:, j] * scale for v in values]
+        lims, clipped = _limits(shown, clip_spikes and not any(r.failed for r in runs))
         if lims is not None:
             ax.set_ylim(*lims)
-        _joint_title(ax, runs[0].joint_names[j],
-                     _rms_note([v[:, j] * scale for v in values], _unit_tex(shown_unit)) if rms else "")
+            if clipped:
+                _mark_spikes(ax, runs, shown, lims, style)
+        _joint_title(ax, runs[0].joint_names[j], _rms_note(shown, _unit_tex(shown_unit)) if rms else "")
     _finish(fig, grid, runs, style, what, f"{symbol} [{_unit_tex(shown_unit)}]")
     return fig
 
@@ -835,7 +887,7 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
         for i, run in enumerate(runs):
             true = run["estimate/n_true"][:, j]
             est = run["estimate/n_hat"][:, j]
-            kw = _run_kw(i, runs)
+            kw = {"color": RUN_COLORS[i % len(RUN_COLORS)], "zorder": 3 + i * 0.01}  # style says N or N̂
             _line(ax, style, run.time, true, lw=0.9, label=run.label if multi else true_label,
                   **(kw if multi else {"color": REF_COLOR, "zorder": 3}))
             arrays.append(true)
@@ -848,9 +900,14 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
                 fits.append(f"{float(np.sqrt(np.mean((est[ok] - true[ok]) ** 2))) / ref:.2f}" if ref > 0 else "n/a")
             else:
                 fits.append("no N̂")
-        lims = _robust_limits(arrays)
+        lims, clipped = _limits(arrays, not any(r.failed for r in runs))
         if lims is not None:
             ax.set_ylim(*lims)
+            if clipped:
+                for key in ("estimate/n_true", "estimate/n_hat"):
+                    colors = [REF_COLOR if key == "estimate/n_true" and not multi else RUN_COLORS[i % len(RUN_COLORS)]
+                              for i in range(len(runs))]
+                    _mark_spikes(ax, runs, [np.nan_to_num(r[key][:, j]) for r in runs], lims, style, colors)
         fit = " | ".join(fits)
         _joint_title(ax, runs[0].joint_names[j], [f"RMS(N̂−N)/RMS(N) = {fit}", f"rel. RMS error {fit}", fit])
     _finish(fig, grid, runs, style, "Unknown term and its estimate", r"$N,\ \hat N$ [N m]")

@@ -52,6 +52,72 @@ class Frame:
     """Labels of the disturbance windows active at ``time``."""
 
 
+PAYLOAD_BODY = "tvblf_payload_{index}"
+"""Name of the body a ``payload`` disturbance adds at the flange (tvblf_cli.disturbances.spec_edit)."""
+FLANGE_SITE = "flange"
+DRAG_RGBA = (0.55, 0.38, 0.22, 1.0)
+ROPE_RGBA = (0.15, 0.15, 0.15, 1.0)
+DRAG_TRAIL = 0.35
+"""Horizontal distance (m) the drawn drag object trails behind the flange, against its horizontal velocity."""
+
+
+@dataclass(frozen=True)
+class Prop:
+    """A disturbance with something to show: a payload (a body of the model) or a dragged object (drawn)."""
+
+    kind: str
+    index: int
+    start: float
+    end: float
+    mass: float
+
+    def active(self, t: float) -> bool:
+        return self.start <= t < self.end
+
+
+def scene_props(attrs: dict[str, Any]) -> list[Prop]:
+    """The payloads and dragged objects of the log's resolved scenario (``disturbances`` entries, in order)."""
+    import yaml
+
+    try:
+        scenario = yaml.safe_load(str(attrs.get("scenario_yaml", ""))) or {}
+    except yaml.YAMLError:
+        return []
+    entries = scenario.get("disturbances") if isinstance(scenario, dict) else None
+    props = []
+    for i, entry in enumerate(entries if isinstance(entries, list) else []):
+        if not isinstance(entry, dict) or entry.get("kind") not in ("payload", "drag"):
+            continue
+        try:
+            start = float(entry.get("start") or 0.0)
+            end = math.inf if entry.get("end") is None else float(entry["end"])
+            mass = float(entry.get("mass") or 0.0)
+        except (TypeError, ValueError):
+            continue
+        props.append(Prop(str(entry["kind"]), i, start, end, mass))
+    return props
+
+
+def _cube_half(mass: float) -> float:
+    """Half the side of an aluminium cube of this mass (for looks only, as the payload's box)."""
+    return 0.5 * (max(mass, 0.1) / 2700.0) ** (1.0 / 3.0)
+
+
+def _drag_box(model: Any, data: Any, flange: int, prop: Prop, trail: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+    """Centre and half size of the drawn dragged object, and the trailing direction used (kept while the flange
+    barely moves). ``data`` must hold positions and velocities after mj_forward."""
+    import mujoco
+
+    jac = np.zeros((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac, None, flange)
+    v = (jac @ data.qvel)[:2]
+    if np.linalg.norm(v) > 0.02:
+        trail = -v / np.linalg.norm(v)
+    half = _cube_half(prop.mass)
+    site = data.site_xpos[flange]
+    return np.array([site[0] + DRAG_TRAIL * trail[0], site[1] + DRAG_TRAIL * trail[1], half]), half, trail
+
+
 def parse_times(text: str) -> list[float]:
     """'4.5,9,14' -> [4.5, 9.0, 14.0]; one-line error on anything else."""
     values = []
@@ -72,16 +138,19 @@ def parse_times(text: str) -> list[float]:
 
 
 def default_times(log: "RunLog") -> list[float]:
-    """The start, middle and end of the first disturbance window if the run has one, else 4 evenly spaced times."""
+    """The first, middle and last logged instants inside [start, end) of the first disturbance window that opens
+    or closes inside the run, else four evenly spaced times over the run."""
     from tvblf_cli.plotting import disturbance_windows
 
     t = log.time
     t0, t1 = float(t[0]), float(t[-1])
-    windows = [w for w in disturbance_windows(log.attrs) if w.start < t1]
+    windows = [w for w in disturbance_windows(log.attrs) if t0 < w.start < t1 or t0 < w.end < t1]
     if windows:
         w = windows[0]
-        end = min(w.end, t1)
-        return [w.start, 0.5 * (w.start + end), end]
+        inside = t[(t >= w.start) & (t < w.end)]
+        if inside.size:
+            first, last = float(inside[0]), float(inside[-1])
+            return [first, 0.5 * (first + last), last]
     return [float(x) for x in np.linspace(t0, t1, 4)]
 
 
@@ -165,22 +234,35 @@ def _camera_axes(azimuth: float, elevation: float) -> tuple[np.ndarray, np.ndarr
 
 
 def frame_camera(model: "mujoco.MjModel", qs: Sequence[np.ndarray], azimuth: float = 142.0,
-                 elevation: float = -28.0, aspect: float = 4 / 3, fill: float = 0.88) -> "mujoco.MjvCamera":
+                 elevation: float = -28.0, aspect: float = 4 / 3, fill: float = 0.88,
+                 times: Sequence[float] | None = None, props: Sequence[Prop] = (),
+                 dqs: Sequence[np.ndarray] | None = None) -> "mujoco.MjvCamera":
     """A free camera looking at the arm from the front-right, as close as lets every given state fit the frame.
 
-    Every geom of a non-world body is bounded by its sphere (``geom_rbound``); the camera is centred on their
-    projected extent and moved back until all of them lie inside ``fill`` of the field of view.
+    Every geom of a non-world body is bounded by its sphere (``geom_rbound``), as is the drawn dragged object where
+    it is active; the camera is centred on their projected extent and moved back until all of them lie inside
+    ``fill`` of the field of view.
     """
     import mujoco
 
     data = mujoco.MjData(model)
     geoms = _robot_geoms(model)
+    flange = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, FLANGE_SITE)
+    trail = np.array([-1.0, 0.0])
     points, radii = [], []
-    for q in qs:
+    for i, q in enumerate(qs):
         data.qpos[: len(q)] = q
         mujoco.mj_forward(model, data)
         points.append(data.geom_xpos[geoms].copy())
         radii.append(model.geom_rbound[geoms].copy())
+        t = times[i] if times is not None else None
+        for prop in props:
+            if prop.kind == "drag" and flange >= 0 and t is not None and prop.active(t):
+                if dqs is not None:
+                    data.qvel[: len(dqs[i])] = dqs[i]
+                center, half, trail = _drag_box(model, data, flange, prop, trail)
+                points.append(center[None, :])
+                radii.append(np.array([half * math.sqrt(3)]))
     pts = np.concatenate(points) if points else np.zeros((1, 3))
     rad = np.concatenate(radii) if radii else np.zeros(1)
     forward, right, up = _camera_axes(azimuth, elevation)
@@ -207,10 +289,19 @@ class Scene:
     """A renderer for one model with the staged look, the framing camera and an optional ghost of the reference."""
 
     def __init__(self, model: "mujoco.MjModel", width: int, height: int, camera: Any, ghost: bool = False,
-                 quality: str = "still") -> None:
+                 quality: str = "still", props: Sequence[Prop] = ()) -> None:
         import mujoco
 
         stage(model, width, height, quality)
+        self.props = list(props)
+        self._payload_geoms: dict[int, np.ndarray] = {}
+        for prop in self.props:
+            if prop.kind == "payload":
+                body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PAYLOAD_BODY.format(index=prop.index))
+                if body >= 0:
+                    self._payload_geoms[prop.index] = np.flatnonzero(model.geom_bodyid == body)
+        self._flange = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, FLANGE_SITE)
+        self._trail = np.array([-1.0, 0.0])
         self.model = model
         self.data = mujoco.MjData(model)
         self.ghost_data = mujoco.MjData(model) if ghost else None
@@ -221,13 +312,25 @@ class Scene:
         self._background = _gradient(height, width)
         self._background_seen: bool | None = None
 
-    def render(self, q: np.ndarray, q_ref: np.ndarray | None = None) -> np.ndarray:
+    def render(self, q: np.ndarray, q_ref: np.ndarray | None = None, dq: np.ndarray | None = None,
+               t: float | None = None) -> np.ndarray:
+        """The arm at joint positions ``q`` (velocities ``dq`` orient a dragged object), props active at ``t``."""
         import mujoco
 
         m, d = self.model, self.data
         d.qpos[: len(q)] = q
+        if dq is not None:
+            d.qvel[: len(dq)] = dq
+        for prop in self.props:  # a payload is shown only while it is carried
+            geoms = self._payload_geoms.get(prop.index)
+            if geoms is not None and geoms.size:
+                m.geom_rgba[geoms, 3] = 1.0 if t is not None and prop.active(t) else 0.0
         mujoco.mj_forward(m, d)
         self.renderer.update_scene(d, camera=self.camera, scene_option=self.option)
+        if t is not None and self._flange >= 0:
+            for prop in self.props:
+                if prop.kind == "drag" and prop.active(t):
+                    self._draw_drag(prop)
         if self.ghost_data is not None and q_ref is not None:
             g = self.ghost_data
             g.qpos[: len(q_ref)] = q_ref
@@ -255,6 +358,30 @@ class Scene:
             rgb = rgb.copy()
             rgb[empty] = self._background[empty]
         return rgb
+
+    def _draw_drag(self, prop: Prop) -> None:
+        """A box on the floor trailing the flange against its horizontal velocity, and the rope between them."""
+        import mujoco
+
+        m, d, scn = self.model, self.data, self.renderer.scene
+        if scn.ngeom + 2 > scn.maxgeom:
+            return
+        flange = d.site_xpos[self._flange].copy()
+        center, half, self._trail = _drag_box(m, d, self._flange, prop, self._trail)
+        box = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(box, int(mujoco.mjtGeom.mjGEOM_BOX), np.full(3, half), center, np.eye(3).reshape(-1),
+                            np.array(DRAG_RGBA, dtype=np.float32))
+        scn.ngeom += 1
+        rope = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(rope, int(mujoco.mjtGeom.mjGEOM_CAPSULE), np.zeros(3), np.zeros(3), np.eye(3).reshape(-1),
+                            np.array(ROPE_RGBA, dtype=np.float32))
+        mujoco.mjv_connector(rope, int(mujoco.mjtGeom.mjGEOM_CAPSULE), 0.006, flange, center + np.array([0, 0, half]))
+        scn.ngeom += 1
+        for k in (scn.ngeom - 2, scn.ngeom - 1):  # decoration, but not background in the segmentation pass
+            scn.geoms[k].objtype = int(mujoco.mjtObj.mjOBJ_UNKNOWN)
+            scn.geoms[k].category = int(mujoco.mjtCatBit.mjCAT_DECOR)
+            scn.geoms[k].segid = k
+            scn.geoms[k].objid = 0
 
     def close(self) -> None:
         self.renderer.close()
@@ -298,7 +425,8 @@ def annotate(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
 
 
 def _active(windows: Sequence[Any], t: float) -> tuple[str, ...]:
-    return tuple(w.label for w in windows if w.start <= t <= w.end)
+    """Labels of the windows [start, end) active at t."""
+    return tuple(dict.fromkeys(w.label for w in windows if w.start <= t < w.end))
 
 
 def render_frames(log: "RunLog", times: Sequence[float], width: int = DEFAULT_SIZE[0], height: int = DEFAULT_SIZE[1],
@@ -308,26 +436,30 @@ def render_frames(log: "RunLog", times: Sequence[float], width: int = DEFAULT_SI
 
     rows = nearest_rows(log.time, times, str(log.path))
     model = model_from_log(log)
-    q = log["state/q"]
-    qd = log["reference/q"]
-    cam = _camera(model, camera, [q[k] for k in rows], width / height)
-    scene = Scene(model, width, height, cam, ghost=ghost)
+    q, qd, dq = log["state/q"], log["reference/q"], log.data.get("state/dq")
+    props = scene_props(log.attrs)
+    cam = _camera(model, camera, [q[k] for k in rows], width / height, [float(log.time[k]) for k in rows], props,
+                  None if dq is None else [dq[k] for k in rows])
+    scene = Scene(model, width, height, cam, ghost=ghost, props=props)
     windows = disturbance_windows(log.attrs)
     try:
         frames = []
         for k, requested in zip(rows, times):
             t = float(log.time[k])
-            frames.append(Frame(t, float(requested), scene.render(q[k], qd[k]), _active(windows, t)))
+            image = scene.render(q[k], qd[k], None if dq is None else dq[k], t)
+            frames.append(Frame(t, float(requested), image, _active(windows, t)))
     finally:
         scene.close()
     return frames
 
 
-def _camera(model: "mujoco.MjModel", camera: str, qs: Sequence[np.ndarray], aspect: float) -> Any:
+def _camera(model: "mujoco.MjModel", camera: str, qs: Sequence[np.ndarray], aspect: float,
+            times: Sequence[float] | None = None, props: Sequence[Prop] = (),
+            dqs: Sequence[np.ndarray] | None = None) -> Any:
     import mujoco
 
     if camera == AUTO_CAMERA:
-        return frame_camera(model, qs, aspect=aspect)
+        return frame_camera(model, qs, aspect=aspect, times=times, props=props, dqs=dqs)
     cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
     if cam_id < 0:
         names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(model.ncam)]
@@ -405,10 +537,12 @@ def write_video(log: "RunLog", path: Path, fps: float = 30.0, speed: float = 1.0
     times = [min(x, float(t[-1])) for x in times]
     rows = nearest_rows(t, times, str(log.path))
     model = model_from_log(log)
-    q = log["state/q"]
-    qd = log["reference/q"]
-    cam = _camera(model, camera, [q[k] for k in rows[:: max(1, len(rows) // 200)]], width / height)
-    scene = Scene(model, width, height, cam, ghost=ghost, quality="video")
+    q, qd, dq = log["state/q"], log["reference/q"], log.data.get("state/dq")
+    props = scene_props(log.attrs)
+    sample = rows[:: max(1, len(rows) // 200)]
+    cam = _camera(model, camera, [q[k] for k in sample], width / height, [float(t[k]) for k in sample], props,
+                  None if dq is None else [dq[k] for k in sample])
+    scene = Scene(model, width, height, cam, ghost=ghost, quality="video", props=props)
     windows = disturbance_windows(log.attrs)
     tag = "" if log.status in ("", "completed") else f" [{log.status.upper()}]"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -423,7 +557,8 @@ def write_video(log: "RunLog", path: Path, fps: float = 30.0, speed: float = 1.0
                 active = _active(windows, tk)
                 if active:
                     lines.append(", ".join(active) + " active")
-                writer.append_data(annotate(scene.render(q[k], qd[k]), lines))
+                image = scene.render(q[k], qd[k], None if dq is None else dq[k], tk)
+                writer.append_data(annotate(image, lines))
         finally:
             writer.close()
         os.replace(tmp, path)

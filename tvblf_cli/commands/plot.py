@@ -16,19 +16,19 @@ def plot(
     logs: Annotated[list[Path], typer.Argument(help="Run logs (.h5). Several: the figures overlay them",
                                                show_default=False)],
     out: Annotated[Optional[Path], typer.Option(
-        "--out", "-o", help="Output folder [default: beside the first log, <name>/figures/ or "
-                            "<name1>_vs_<name2>/figures/]", show_default=False)] = None,
+        "--out", "-o", help="Output folder (default: beside the first log, <name>/figures/ or "
+                            "<name1>_vs_<name2>/figures/)", show_default=False)] = None,
     figure: Annotated[Optional[list[str]], typer.Option(
-        "--figure", "-f", help=f"Figure to make (repeatable): {', '.join(FIGURE_NAMES)} [default: all]",
+        "--figure", "-f", help=f"Figure to make (repeatable): {', '.join(FIGURE_NAMES)} (default: all)",
         show_default=False)] = None,
     fmt: Annotated[Optional[list[str]], typer.Option(
-        "--format", help="png (raster), pdf or svg (vector); repeatable [default: png]", show_default=False)] = None,
+        "--format", help="png (raster), pdf or svg (vector); repeatable (default: png)", show_default=False)] = None,
     size: Annotated[str, typer.Option(
         "--size", help="double: 7.16 in wide, joints in a 4 x 2 grid; single: 3.5 in wide, joints stacked")] = "double",
     dpi: Annotated[int, typer.Option("--dpi", help="PNG resolution (at least 150)")] = 300,
     no_title: Annotated[bool, typer.Option("--no-title", help="Leave out the figure title (for a paper)")] = False,
 ) -> None:
-    """Draw the article's figures (Figs. 1, 2, 3 and 4) from run logs alone; one file per figure."""
+    """Draw the article's figures (Figs. 1-5) from run logs alone; one file per figure, several logs overlaid."""
     from tvblf_cli.errors import TvblfError
 
     formats = fmt or ["png"]

@@ -23,12 +23,12 @@ def _size(text: str, option: str) -> tuple[int, int]:
 def render(
     log: Annotated[Path, typer.Argument(help="Run log (.h5)", show_default=False)],
     times: Annotated[Optional[str], typer.Option(
-        "--times", "-t", help="Times in s, comma-separated, e.g. 4.5,9,14 [default: start, middle and end of the "
-                              "first disturbance window, else 4 evenly spaced]", show_default=False)] = None,
+        "--times", "-t", help="Times in s, comma-separated, e.g. 4.5,9,14 (default: start, middle and end of the "
+                              "first disturbance window, else 4 evenly spaced over the run)", show_default=False)] = None,
     out: Annotated[Optional[Path], typer.Option(
-        "--out", "-o", help="Output folder [default: beside the log, <name>/render/]", show_default=False)] = None,
+        "--out", "-o", help="Output folder (default: beside the log, <name>/render/)", show_default=False)] = None,
     video: Annotated[Optional[Path], typer.Option(
-        "--video", help="Also write an MP4 of the whole run (needs the [video] extra)", show_default=False)] = None,
+        "--video", help="Also write an MP4 of the whole run (needs the optional video extra: imageio, imageio-ffmpeg)", show_default=False)] = None,
     size: Annotated[str, typer.Option("--size", help="Frame size WIDTHxHEIGHT in pixels")] = "1280x960",
     camera: Annotated[str, typer.Option(
         "--camera", help="'auto' (frames the arm over the rendered states) or a camera of the model, e.g. overview")
@@ -55,7 +55,7 @@ def render(
     from tvblf_cli.logio import check_writable, read_log
     from tvblf_cli.plotting import save_figure
 
-    run_log = read_log(log, datasets=("time", "state/q", "reference/q"))
+    run_log = read_log(log, datasets=("time", "state/q", "state/dq", "reference/q"))
     if len(run_log.time) == 0:  # e.g. a run that diverged before its first step: a valid log, nothing to draw
         raise TvblfError(f"{log}: the log has no rows to render (status {run_log.status!r})")
     wanted = rnd.parse_times(times) if times is not None else rnd.default_times(run_log)
