@@ -16,6 +16,7 @@ from tvblf_cli.commands import plot as _plot
 from tvblf_cli.commands import render as _render
 from tvblf_cli.commands import bench as _bench
 from tvblf_cli.commands import run as _run
+from tvblf_cli.commands import sweep as _sweep
 
 app = typer.Typer(
     name="tvblf",
@@ -31,6 +32,7 @@ app.command("run")(_run.run)
 app.command("validate")(_run.validate)
 app.command("schema")(_run.schema)
 app.command("bench")(_bench.bench)
+app.command("sweep")(_sweep.sweep)
 app.command("compare")(_compare.compare)
 app.command("plot")(_plot.plot)
 app.command("render")(_render.render)

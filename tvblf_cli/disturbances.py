@@ -63,6 +63,7 @@ NonNegVec3 = Annotated[list[float], AfterValidator(_nonneg3)]
 
 
 class _Window(StrictModel):
+    kind: str = Field(description="The disturbance kind (each subclass narrows it to its literal)")
     start: float = Field(default=0.0, ge=0, description="Start of the active window (s)")
     end: Optional[float] = Field(default=None, description="End of the active window (s, exclusive); null = to the "
                                  "end of the run")
