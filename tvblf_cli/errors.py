@@ -7,9 +7,16 @@ from __future__ import annotations
 
 
 class TvblfError(Exception):
-    """Base class of every user-facing error. The message is a single line, printed as is."""
+    """Base class of every user-facing error. The message is a single line, printed as is.
+
+    Line breaks that reach a message from user input (a YAML key, a file name) are shown escaped, so the message
+    stays one line whatever the input.
+    """
 
     exit_code = 2
+
+    def __init__(self, message: str, *args: object) -> None:
+        super().__init__(str(message).replace("\r", "\\r").replace("\n", "\\n"), *args)
 
 
 class ScenarioError(TvblfError):

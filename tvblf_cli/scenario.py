@@ -443,7 +443,14 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
 
 
 def _loc_text(loc: tuple[Any, ...]) -> str:
-    return ".".join(str(p) for p in loc) if loc else "(top level)"
+    """A key path as written in YAML; keys that are not plain words are quoted."""
+    if not loc:
+        return "(top level)"
+    return ".".join(p if isinstance(p, str) and _PLAIN_KEY.match(p) else str(p) if isinstance(p, int) else repr(p)
+                    for p in loc)
+
+
+_PLAIN_KEY = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
 
 
 def _leaves(annotation: Any) -> list[Any]:

@@ -97,12 +97,17 @@ def _print_summary(path: Path) -> None:
     import json
 
     joints = json.loads(names) if isinstance(names, str) else [f"joint{i + 1}" for i in range(log["state/q"].shape[1])]
-    table = Table(title=f"{log.name}  [{log.controller}]  status: {log.status}", title_justify="left")
+    from rich.markup import escape as escape_markup
+
+    table = Table(title=escape_markup(f"{log.name}  [{log.controller}]  status: {log.status}"), title_justify="left")
     table.add_column("joint")
-    table.add_column(f"RMS |e1| (t>={after:g} s) [rad]", justify="right")
-    table.add_column(f"max |e1| (t>={after:g} s) [rad]", justify="right")
-    table.add_column("min margin [rad]", justify="right")
-    table.add_column("max |tau| [N m]", justify="right")
+    # Units in brackets would be read as rich markup tags and vanish; escape them.
+    from rich.markup import escape as _esc
+
+    table.add_column(_esc(f"RMS |e1| (t>={after:g} s) [rad]"), justify="right")
+    table.add_column(_esc(f"max |e1| (t>={after:g} s) [rad]"), justify="right")
+    table.add_column(_esc("min margin [rad]"), justify="right")
+    table.add_column(_esc("max |tau| [N m]"), justify="right")
     for j, name in enumerate(joints):
         table.add_row(name, f"{summary['rms_e1'][j]:.3e}", f"{summary['max_e1'][j]:.3e}",
                       f"{summary['min_margin'][j]:.3f}", f"{summary['max_tau'][j]:.1f}")
