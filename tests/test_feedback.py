@@ -101,6 +101,26 @@ def test_logged_torque_and_acceleration_are_what_the_plant_integrated(tmp_path, 
         assert np.abs(log["control/tau"] - log["control/tau_cmd"]).max() > 1e-3
 
 
+@pytest.mark.parametrize("feedback", ["explicit", "implicit"])
+def test_logged_n_true_is_eq3_by_pinocchio(tmp_path, feedback):
+    """The loop computes n_true = tau - W_bar ddq from quantities the step already produced (no mass matrix, no
+    bias forces). Pinocchio, the second source of dynamics, gives eq. 3 independently: (W - W_bar) ddq + C + G =
+    rnea(q, dq, ddq) - W_bar ddq. The two libraries agree to 1e-9 relative (tests/robot/test_model.py), hence the
+    tolerance 1e-9 of the terms' size."""
+    import pinocchio as pin
+
+    from tvblf_cli.robot import build_pinocchio
+
+    extra = IMPLICIT if feedback == "implicit" else []
+    log = _run(tmp_path, f"pin_{feedback}", ["duration=0.2", *extra])
+    pm, pd = build_pinocchio(load_scenario(FIG1).scenario.robot)
+    w_bar = np.asarray(log.attrs["w_bar"])
+    q, dq, ddq = log["state/q"], log["state/dq"], log["state/ddq"]
+    eq3 = np.array([pin.rnea(pm, pd, q[k], dq[k], ddq[k]) for k in range(len(q))]) - w_bar * ddq
+    scale = np.abs(eq3).max() + np.abs(w_bar * ddq).max()
+    np.testing.assert_allclose(log["estimate/n_true"], eq3, rtol=0, atol=1e-9 * scale)
+
+
 def test_clipped_joints_hold_their_limit_exactly(tmp_path):
     """A saturated drive has no velocity feedback: where the command exceeds the limit the applied torque is the
     limit itself (bit for bit), and elsewhere it follows the law's linear velocity feedback within the step."""

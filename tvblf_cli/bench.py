@@ -7,9 +7,11 @@ reported (the minimum is the cost of the code; everything above it is other proc
   from the same initial state. This is the floor the issue measures against.
 * per controller kind in :data:`tvblf_cli.controllers.REGISTRY` (new kinds are included automatically): the full
   ``tvblf run`` loop of the scenario with that law, i.e. :func:`tvblf_cli.simulate.simulate` (reference, envelope,
-  law, torque limits, disturbances, MuJoCo step, divergence checks, logging of every dataset) plus the HDF5 log
-  (created, streamed chunk by chunk, closed). ``nolog`` is the same with ``simulation.log_every`` set to the run
-  length (one row), i.e. the loop without its logging.
+  law, torque limits, disturbances, MuJoCo step, divergence checks, logging of every dataset) with every log row
+  streamed to its HDF5 file. The per-step cost is what scales with the steps; creating and closing the file are
+  per-run costs, reported apart (``log_create_ms``, ``log_close_ms``) and included in the scenario's simulated
+  time. ``nolog`` is the same with ``simulation.log_every`` set to the run length (one row): the loop without its
+  logging.
 * the whole ``tvblf run`` process of the scenario with warm caches, and its start-up broken into phases;
 * the peak resident memory of a long run (``duration`` 3600 s, ``log_every`` 10) in a child process, next to a short
   run of the same kind, to show memory does not grow with duration.
@@ -99,32 +101,39 @@ def bare_step(loaded: Any, n_steps: int) -> tuple[float, float]:
     return wall / n_steps, cpu / n_steps
 
 
-def closed_loop_step(loaded: Any, out_dir: Path) -> tuple[float, float, str, int]:
-    """Seconds per step (wall, CPU), status and steps of the full run loop: simulate() plus its HDF5 log.
+def closed_loop_step(loaded: Any, out_dir: Path) -> dict[str, Any]:
+    """One timed run of the full loop: simulate() and its HDF5 log. Seconds (wall and CPU) of three parts:
 
-    The plant is built untimed (it is per run, not per step); the timed interval starts with creating the log file
-    and ends when it is closed and renamed, so every byte of logging is paid for.
+    * ``step``: everything that scales with the number of steps: the compiled loop (reference, envelope, law,
+      limits, disturbances, MuJoCo step, checks, log rows) and every log row on disk, i.e. simulate()'s chunk by
+      chunk streaming plus the last, partial chunk. Divided by the steps, this is the per-step cost.
+    * ``create`` and ``close``: the per-run cost of the log file (creating its datasets; flushing, closing and
+      renaming it), paid once per run whatever its length.
+
+    The plant is built untimed (per run, like the file, and measured by the start-up phases instead).
     """
     from tvblf_cli.logio import LogWriter
     from tvblf_cli.simulate import build_plant, log_columns, simulate
 
     plant = build_plant(loaded.scenario)
     path = out_dir / f"{loaded.scenario.name}.h5"
-
-    def go() -> tuple[str, int]:
-        writer = LogWriter(path, log_columns(plant))
-        try:
+    create = _timed(lambda: LogWriter(path, log_columns(plant)))
+    writer = create[2]
+    try:
+        def rows() -> Any:
             out = simulate(plant, writer)  # (status, reason, steps, ...)
-            writer.finish()
-        except BaseException:
-            writer.abort()
-            raise
-        return out[0], out[2]
+            writer._flush_rows()  # the last rows, short of a chunk, on disk too
+            return out
 
-    wall, cpu, (status, steps) = _timed(go)
+        step = _timed(rows)
+        close = _timed(writer.finish)
+    except BaseException:
+        writer.abort()
+        raise
     path.unlink(missing_ok=True)
-    steps = max(int(steps), 1)
-    return wall / steps, cpu / steps, status, steps
+    status, steps = step[2][0], max(int(step[2][2]), 1)
+    return {"wall": step[0] / steps, "cpu": step[1] / steps, "status": status, "steps": steps,
+            "create_wall": create[0], "close_wall": close[0], "total_wall": create[0] + step[0] + close[0]}
 
 
 def _kind_overrides(loaded: Any, kind: str) -> list[str]:
@@ -158,9 +167,13 @@ def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None
             log(f"repeat {r + 1}/{opts.repeats}")
             samples["bare"].append(bare_step(bare_loaded, n_steps))
             for (kind, with_log), loaded in scen.items():
-                wall, cpu, st, steps = closed_loop_step(loaded, out)
-                samples.setdefault(f"{kind}/{'log' if with_log else 'nolog'}", []).append((wall, cpu))
-                status[(kind, with_log)] = (st, steps)
+                r = closed_loop_step(loaded, out)
+                samples.setdefault(f"{kind}/{'log' if with_log else 'nolog'}", []).append((r["wall"], r["cpu"]))
+                samples.setdefault(f"{kind}/{'log' if with_log else 'nolog'}/fixed", []).append(
+                    (r["create_wall"], r["close_wall"]))
+                samples.setdefault(f"{kind}/{'log' if with_log else 'nolog'}/total", []).append(
+                    (r["total_wall"], 0.0))
+                status[(kind, with_log)] = (r["status"], r["steps"])
     bare_wall = min(w for w, _ in samples["bare"])
     bare_cpu = min(c for _, c in samples["bare"])
     result: dict[str, Any] = {
@@ -178,13 +191,18 @@ def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None
             wall = min(w for w, _ in s)
             cpu = min(c for _, c in s)
             st, steps = status[(kind, with_log)]
+            fixed = samples[f"{kind}/{tag}/fixed"]
             row.update({
                 f"{tag}_step_us": wall * 1e6,
                 f"{tag}_step_cpu_us": cpu * 1e6,
                 f"{tag}_ratio": wall / bare_wall,
+                f"{tag}_cpu_ratio": cpu / bare_cpu,
                 f"{tag}_steps_per_s": 1.0 / wall,
                 f"{tag}_status": st,
                 f"{tag}_steps": steps,
+                f"{tag}_log_create_ms": min(c for c, _ in fixed) * 1e3,
+                f"{tag}_log_close_ms": min(c for _, c in fixed) * 1e3,
+                f"{tag}_run_total_s": min(t for t, _ in samples[f"{kind}/{tag}/total"]),
             })
         result["controllers"][kind] = row
     return result
@@ -375,7 +393,10 @@ def run_bench(opts: BenchOptions, log: Callable[[str], None] = lambda s: None) -
     res.update(controller_costs(opts, n_steps, log))
     main = res["controllers"].get(res["scenario_controller"])
     if main is not None:
-        res["scenario_simulated_s"] = main["log_step_us"] * 1e-6 * base.scenario.n_steps
+        # the whole simulated part of the scenario: its steps at the logged per-step cost, plus creating and closing
+        # its log file (measured, not scaled, when the timed runs are shorter than the scenario)
+        res["scenario_simulated_s"] = (main["log_step_us"] * 1e-6 * base.scenario.n_steps
+                                       + (main["log_log_create_ms"] + main["log_log_close_ms"]) * 1e-3)
     log("timing tvblf run as a whole process ...")
     res["process"] = whole_process(opts)
     res["startup"] = startup_phases(opts)

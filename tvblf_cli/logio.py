@@ -90,16 +90,21 @@ class LogWriter:
         self.chunk_rows = chunk_rows
         self._written = 0
         self._staged = 0
-        self._stage: np.ndarray | None = None
-        self._chunk_bufs: list[np.ndarray] = []
-        for name, width, units in columns:
+        # Every dataset's next chunk, side by side in one flat buffer (rows not yet on disk wait here).
+        spans = [max(width, 1) for _, width, _ in columns]
+        self._spans = np.array(spans, dtype=np.int64)
+        self._col0 = np.concatenate([[0], np.cumsum(spans)[:-1]]).astype(np.int64)
+        self._offsets = self._col0 * chunk_rows
+        self._flat = np.zeros(sum(spans) * chunk_rows)
+        self._chunks: list[np.ndarray] = []
+        for (name, width, units), off, span in zip(columns, self._offsets, spans):
             shape = (0,) if width == 0 else (0, width)
             maxshape = (None,) if width == 0 else (None, width)
             chunks = (chunk_rows,) if width == 0 else (chunk_rows, width)
             ds = self._file.create_dataset(name, shape=shape, maxshape=maxshape, chunks=chunks, dtype="f8")
             ds.attrs["units"] = units
             self._datasets.append(ds)
-            self._chunk_bufs.append(np.zeros(chunks))
+            self._chunks.append(self._flat[off:off + chunk_rows * span].reshape(chunks))
 
     @property
     def rows(self) -> int:
@@ -113,50 +118,44 @@ class LogWriter:
     def append(self, block: np.ndarray) -> None:
         """Append rows of a (rows, total width) block; columns are taken in the order given at construction.
 
-        Rows go to disk one whole HDF5 chunk (``chunk_rows`` rows) at a time, each dataset's chunk written as is
-        with ``write_direct_chunk``: HDF5's general write path (selections, chunk cache, a second copy) costs
-        about twice as much per byte and was the largest part of the logging cost (docs/performance.md). Rows
-        short of a chunk wait in a staging buffer until the next append or :meth:`finish`; memory stays at one
-        chunk whatever the run's length.
+        Rows are scattered into every dataset's next chunk in one compiled pass (:mod:`tvblf_cli.logbuf`), and a
+        full chunk goes to disk as is with ``write_direct_chunk``: HDF5's general write path (selections, chunk
+        cache, a second copy) cost about twice as much per byte (docs/performance.md). Memory stays at one chunk
+        of every dataset whatever the run's length; rows short of a chunk are written by :meth:`finish`.
         """
+        from tvblf_cli.logbuf import split_rows
+
+        block = np.ascontiguousarray(block, dtype=np.float64)
         rows = block.shape[0]
+        if rows and (block.ndim != 2 or block.shape[1] != int(self._spans.sum())):
+            raise ValueError(f"LogWriter.append: expected (rows, {int(self._spans.sum())}), got {block.shape}")
         pos = 0
         cr = self.chunk_rows
         while pos < rows:
-            if self._staged == 0 and rows - pos >= cr:
-                self._write_chunk(block[pos:pos + cr], cr)
-                pos += cr
-                continue
-            if self._stage is None:
-                self._stage = np.zeros((cr, block.shape[1]))
             take = min(cr - self._staged, rows - pos)
-            self._stage[self._staged:self._staged + take] = block[pos:pos + take]
+            split_rows(block, pos, take, self._staged, self._col0, self._spans, self._offsets, self._flat)
             self._staged += take
             pos += take
             if self._staged == cr:
-                self._write_chunk(self._stage, cr)
+                self._write_chunk(cr)
                 self._staged = 0
 
-    def _write_chunk(self, block: np.ndarray, valid: int) -> None:
-        """Write rows [0, valid) of ``block`` as the next chunk of every dataset (valid < chunk_rows: the last)."""
+    def _write_chunk(self, valid: int) -> None:
+        """Write the first ``valid`` staged rows as the next chunk of every dataset (valid < chunk_rows: the last)."""
         start = self._written
         end = start + valid
-        col = 0
-        for ds, (_, width, _), buf in zip(self._datasets, self._columns, self._chunk_bufs):
-            span = max(width, 1)
-            ds.resize(end, axis=0)
-            np.copyto(buf[:valid], block[:valid, col] if width == 0 else block[:valid, col:col + span])
-            if valid < len(buf):
-                buf[valid:] = 0.0  # beyond the dataset's extent: never read, zero so files are reproducible
-            ds.id.write_direct_chunk((start,) if width == 0 else (start, 0), buf)
-            col += span
+        for ds, (_, width, _), chunk in zip(self._datasets, self._columns, self._chunks):
+            dsid = ds.id  # the low-level calls: h5py's Dataset.resize costs ~10 us of Python per call
+            dsid.set_extent((end,) if width == 0 else (end, width))
+            if valid < len(chunk):
+                chunk[valid:] = 0.0  # beyond the dataset's extent: never read, zero so files are reproducible
+            dsid.write_direct_chunk((start,) if width == 0 else (start, 0), chunk)
         self._written = end
 
     def _flush_rows(self) -> None:
         """Write the staged rows as a last, partial chunk (only :meth:`finish` calls this: nothing may follow)."""
         if self._staged:
-            assert self._stage is not None
-            self._write_chunk(self._stage, self._staged)
+            self._write_chunk(self._staged)
             self._staged = 0
 
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:

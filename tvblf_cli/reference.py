@@ -41,12 +41,16 @@ def pack(spec: SinusoidSpec, n: int = 7) -> tuple[int, np.ndarray]:
 def evaluate(kind, P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
     """Write q_d, dq_d, ddq_d and the third derivative at time t into the (n,) output arrays."""
     n = q.shape[0]
+    last = np.nan
+    sn = cs = 0.0
     for i in range(n):
         amp = P[0, i]
         w = P[1, i]
         arg = w * t + P[2, i]
-        sn = np.sin(arg)
-        cs = np.cos(arg)
+        if arg != last:  # joints sharing frequency and phase (the article: all seven) share sin and cos
+            sn = np.sin(arg)
+            cs = np.cos(arg)
+            last = arg
         q[i] = amp * sn + P[3, i]
         dq[i] = amp * w * cs
         ddq[i] = -amp * w * w * sn

@@ -68,6 +68,11 @@ def _print(res: dict[str, Any]) -> None:
                       f"{row['nolog_step_us']:.2f}", f"{row['nolog_ratio']:.2f}", f"{row['nolog_steps_per_s']:,.0f}",
                       st)
     console.print(table)
+    main = res["controllers"].get(res["scenario_controller"])
+    if main is not None:
+        console.print(f"per run, not per step: log file created in {main['log_log_create_ms']:.1f} ms, closed in "
+                      f"{main['log_log_close_ms']:.1f} ms; CPU-time ratios (logged/no log): "
+                      f"{main['log_cpu_ratio']:.2f}/{main['nolog_cpu_ratio']:.2f}")
     if "scenario_simulated_s" in res:
         console.print(f"simulated part of the scenario ({res['scenario_steps']} steps): "
                       f"{res['scenario_simulated_s']:.3f} s")
