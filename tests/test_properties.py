@@ -25,6 +25,7 @@ from tvblf_cli.scenario import load_scenario, scenario_from_mapping
 from tests.conftest import PAPER, ROOT
 
 EPS = np.finfo(float).eps
+TINY = np.finfo(float).smallest_subnormal
 FAST = settings(max_examples=60, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -146,9 +147,10 @@ def _fd_bound(h: float, scale_next2: float, value_scale: float, arg_scale: float
 
     truncation h^2/6 |f'''| (f''' is two derivatives beyond the compared one: amplitude * w^(j+2));
     rounding: each evaluation is off by ~eps * (|value| + |f'| * |argument|) (the phase w t + phi is rounded),
-    divided by 2h, twice. A factor 10 covers the constants hidden in "~".
+    or by the spacing of subnormal numbers when the values are that small, divided by 2h, twice. A factor 10
+    covers the constants hidden in "~".
     """
-    return 10.0 * (h * h / 6.0 * scale_next2 + 2.0 * EPS * (value_scale + arg_scale) / h)
+    return 10.0 * (h * h / 6.0 * scale_next2 + 2.0 * (EPS * (value_scale + arg_scale) + 4 * TINY) / h)
 
 
 @settings(max_examples=80, deadline=None, database=None)
