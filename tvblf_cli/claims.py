@@ -117,7 +117,7 @@ def load_claims(path: Path) -> ClaimsFile:
     try:
         return ClaimsFile.model_validate(data)
     except ValidationError as exc:
-        msg = format_validation_error(exc, str(path), data)
+        msg = format_validation_error(exc, str(path), data, model=ClaimsFile)
         raise ScenarioError(msg) from None
 
 
