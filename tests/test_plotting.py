@@ -298,3 +298,16 @@ def test_isolated_spike_is_clipped_and_marked_unless_the_run_failed(logs):
     runs[0].status = "diverged"
     fig = plot_acceleration_error(runs, Style())
     assert fig.axes[0].get_ylim()[1] > 1000.0  # a failed run's extremes are the story: never clipped
+
+
+def test_estimate_of_a_law_without_w_bar_says_so(tmp_path):
+    from tests.conftest import EXAMPLES
+    from tvblf_cli.plotting import Style, load_runs, plot_estimate
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.simulate import run
+
+    log = run(load_scenario(EXAMPLES / "pd.yaml", ["duration=0.5"]), tmp_path).path
+    fig = plot_estimate(load_runs([log]), Style())
+    texts = _texts(fig)
+    # pd has neither W̄ (so N = τ − W̄θ̈ is NaN in the log) nor an estimate: each panel says so instead of staying empty
+    assert texts.count("not defined for pd:\nno W̄ and no estimate N̂ in the log") == 7

@@ -187,3 +187,26 @@ def test_payload_and_dragged_object_are_shown_only_while_active(tmp_path):
     finally:
         scene.close()
     assert seen == {0.1: (False, False), 0.3: (True, False), 0.7: (False, True)}
+
+
+def test_ghost_adds_a_translucent_copy_of_the_arm(log):
+    from tvblf_cli.logio import read_log
+    from tvblf_cli.render import GHOST_RGBA, Scene, frame_camera, model_from_log
+
+    run_log = read_log(log)
+    model = model_from_log(run_log)
+    q, qd = run_log["state/q"][500], run_log["reference/q"][500]
+    cam = frame_camera(model, [q])
+    counts = {}
+    for ghost in (False, True):
+        scene = Scene(model, 160, 120, cam, ghost=ghost)
+        try:
+            scene.render(q, qd)
+            scn = scene.renderer.scene
+            counts[ghost] = scn.ngeom
+            alphas = [scn.geoms[i].rgba[3] for i in range(scn.ngeom)]
+        finally:
+            scene.close()
+    arm_geoms = int((model.geom_bodyid > 0).sum())
+    assert counts[True] - counts[False] == arm_geoms  # every arm geom once more, at the reference pose
+    assert sum(abs(a - GHOST_RGBA[3]) < 1e-6 for a in alphas) == arm_geoms

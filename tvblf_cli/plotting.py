@@ -888,10 +888,19 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
             true = run["estimate/n_true"][:, j]
             est = run["estimate/n_hat"][:, j]
             kw = {"color": RUN_COLORS[i % len(RUN_COLORS)], "zorder": 3 + i * 0.01}  # style says N or N̂
-            _line(ax, style, run.time, true, lw=0.9, label=run.label if multi else true_label,
-                  **(kw if multi else {"color": REF_COLOR, "zorder": 3}))
+            has_true, has_est = bool(np.isfinite(true).any()), bool(np.isfinite(est).any())
+            if has_true or multi:  # in an overlay the run keeps its legend entry even without N
+                _line(ax, style, run.time, true, lw=0.9, label=run.label if multi else true_label,
+                      **(kw if multi else {"color": REF_COLOR, "zorder": 3}))
             arrays.append(true)
-            if np.isfinite(est).any():
+            if not has_true:  # a law without W̄ (pd, ...): N = τ − W̄θ̈ is undefined and logged as NaN
+                fits.append("no N" if has_est else "no N, no N̂")
+                if has_est:
+                    _line(ax, style, run.time, est, lw=0.9, ls=dash, label="_" if multi else est_label,
+                          color=kw["color"], zorder=kw["zorder"] + 1)
+                    arrays.append(est)
+                continue
+            if has_est:
                 _line(ax, style, run.time, est, lw=0.9, ls=dash, label="_" if multi else est_label,
                       color=kw["color"], zorder=kw["zorder"] + 1)
                 arrays.append(est)
@@ -901,7 +910,12 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
             else:
                 fits.append("no N̂")
         lims, clipped = _limits(arrays, not any(r.failed for r in runs))
-        if lims is not None:
+        if lims is None:
+            controllers = ", ".join(dict.fromkeys(r.controller for r in runs))
+            ax.text(0.5, 0.5, f"not defined for {controllers}:\nno W̄ and no estimate N̂ in the log",
+                    transform=ax.transAxes, ha="center", va="center", fontsize=7, color="#444444")
+            ax.set_yticks([])
+        else:
             ax.set_ylim(*lims)
             if clipped:
                 for key in ("estimate/n_true", "estimate/n_hat"):
