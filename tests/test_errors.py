@@ -98,6 +98,8 @@ CASES = [
     Case("typo-simulation", "simulation.timestpe: unknown key; did you mean 'timestep'?",
          scen({"simulation": {"timestpe": 0.001}})),
     Case("typo-in-list-union", _dist_expected, scen(_dist_patch)),
+    Case("typo-in-payload", "disturbances.0.mas: unknown key; did you mean 'mass'? (allowed: kind, start, end, mass",
+         scen({"disturbances": [{"kind": "payload", "mas": 1.0}]})),
     Case("unknown-no-near-miss", "zzzz: unknown key (allowed: name, description, duration", scen({"zzzz": 1})),
     Case("unknown-controller-kind", "controller.kind: unknown kind 'tvblf_n'; did you mean 'tvblf_nn'?",
          scen({"controller": {"kind": "tvblf_n"}})),
@@ -142,6 +144,12 @@ CASES = [
          scen({"controller": {"w_bar": [100.0, 250.0, 80.0, 10.0, 5.0, 5.0, -5.0]}})),
     Case("negative-armature", "robot.armature: every value must be >= 0, got -1",
          scen({"robot": {"armature": [-1.0] + [0.0] * 6}})),
+    Case("negative-mass", "disturbances.0.mass: Input should be greater than 0 (got -1.0)",
+         scen({"disturbances": [{"kind": "payload", "mass": -1.0}]})),
+    Case("negative-noise", "disturbances.0.q_std: every value must be >= 0, got -1",
+         scen({"disturbances": [{"kind": "sensor_noise", "q_std": -1.0}]})),
+    Case("window-backwards", "disturbances.0: end (1 s) must be greater than start (2 s)",
+         scen({"disturbances": [{"kind": "sensor_noise", "start": 2.0, "end": 1.0}]})),
     Case("negative-width", "controller.rbf.width: Input should be greater than 0 (got -0.4)",
          scen({"controller": {"rbf": {"width": -0.4}}})),
     Case("negative-duration", "duration: Input should be greater than 0 (got -1.0)",
@@ -444,18 +452,22 @@ def test_unwritable_out(monkeypatch, capsys):
 
 
 def test_full_disk_is_refused_before_the_run(tmp_path, monkeypatch):
-    """The log's size is known before the run: 600 000 rows x (1 + 19 blocks x 7) columns x 8 bytes = 643.2 MB
-    (13 standard blocks and tvblf_nn's 6 aux signals)."""
+    """The log's size is known before the run: rows x columns x 8 bytes (600 000 rows of 1 + 7 x (13 standard blocks
+    + the law's aux signals) columns: over 600 MB), so a full disk is refused before anything is simulated."""
     import shutil
     from collections import namedtuple
 
     from tvblf_cli.errors import OutputError
-    from tvblf_cli.simulate import run
+    from tvblf_cli.simulate import build_plant, log_columns, run
 
+    loaded = _load("duration=600")
+    columns = sum(max(width, 1) for _, width, _ in log_columns(build_plant(loaded.scenario)))
+    expected_mb = 600_000 * columns * 8 / 1e6
+    assert expected_mb > 600
     usage = namedtuple("usage", "total used free")
     monkeypatch.setattr(shutil, "disk_usage", lambda path: usage(10**9, 10**9 - 10**6, 10**6))
-    with pytest.raises(OutputError, match=r"the log needs about 643.2 MB but only 1 MB are free"):
-        run(_load("duration=600"), tmp_path)
+    with pytest.raises(OutputError, match=rf"the log needs about {expected_mb:.4g} MB but only 1 MB are free"):
+        run(loaded, tmp_path)
     assert list(tmp_path.iterdir()) == []
 
 
