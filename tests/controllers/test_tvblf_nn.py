@@ -64,7 +64,8 @@ def test_torque_matches_the_written_law():
     q, dq, ddq, qd, dqd, ddqd = (rng.uniform(-1, 1, 7) for _ in range(6))
     env = np.vstack([rng.uniform(2, 3, 7), rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7),
                      rng.uniform(2, 3, 7), rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)])
-    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((5, 7))
+    # size aux from the law's own signal list: the compiled law writes every row without bounds checks
+    tau, nhat, aux = np.zeros(7), np.zeros(7), np.zeros((len(P.aux_names), 7))
     fn = np.zeros(9, dtype=np.int64)
     tvblf_nn.compute(P.params, P.matrix, P.iparams, S.copy(), 0.0, 1e-3, q, dq, ddq, qd, dqd, ddqd, env, 0, 0, fn,
                      tau, nhat, aux)
@@ -85,8 +86,9 @@ def test_torque_matches_the_written_law():
     f_hat = 0.1 * h.sum(axis=1)
     np.testing.assert_allclose(tau, w_bar * (dalpha - k2 * e2 - A - 0.5 * sat + f_hat), rtol=1e-12)
     np.testing.assert_allclose(nhat, w_bar * f_hat, rtol=1e-12)
-    np.testing.assert_allclose(aux[0], alpha, rtol=1e-12)
-    np.testing.assert_allclose(aux[2], e2, rtol=1e-12)
+    names = P.aux_names
+    np.testing.assert_allclose(aux[names.index("alpha")], alpha, rtol=1e-12)
+    np.testing.assert_allclose(aux[names.index("e2")], e2, rtol=1e-12)
 
 
 def test_dalpha_matches_finite_difference_along_a_run(tmp_path, write_scenario):
@@ -112,11 +114,11 @@ def test_beta_outside_root_kinks_where_the_article_says():
         P = pack(cfg)
         env = np.vstack([np.full(7, 0.8 * np.sin(t) + 3.14), np.full(7, 0.8 * np.cos(t)), np.full(7, -0.8 * np.sin(t)),
                          np.full(7, 0.5 * np.sin(t) + 3.14), np.full(7, 0.5 * np.cos(t)), np.full(7, -0.5 * np.sin(t))])
-        aux = np.zeros((5, 7))
+        aux = np.zeros((len(P.aux_names), 7))
         z = np.zeros(7)
         tvblf_nn.compute(P.params, P.matrix, P.iparams, P.state0.copy(), t, 1e-3, z, z, z, z, z, z, env, 0, 0,
                          np.zeros(9, dtype=np.int64), np.zeros(7), np.zeros(7), aux)
-        return aux[4, 0]
+        return aux[P.aux_names.index("s"), 0]
 
     h = 1e-4
     for placement, kinked in (("outside", True), ("inside", False)):
