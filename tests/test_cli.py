@@ -58,3 +58,10 @@ def test_schema_prints_json(run_cli):
     res = run_cli("schema")
     assert res.returncode == 0
     assert json.loads(res.stdout)["title"] == "tvblf scenario"
+
+
+def test_usage_errors_exit_2_without_traceback(run_cli):
+    for args in (("run",), ("nosuch",), ("run", "--no-such-option", "x.yaml")):
+        res = run_cli(*args)
+        assert res.returncode == 2, (args, res.stderr)
+        assert "Traceback" not in res.stderr and "Error" in res.stderr

@@ -15,6 +15,7 @@ from tvblf_cli.commands import compare as _compare
 from tvblf_cli.commands import plot as _plot
 from tvblf_cli.commands import render as _render
 from tvblf_cli.commands import bench as _bench
+from tvblf_cli.commands import reproduce as _reproduce
 from tvblf_cli.commands import run as _run
 from tvblf_cli.commands import sweep as _sweep
 
@@ -36,6 +37,7 @@ app.command("sweep")(_sweep.sweep)
 app.command("compare")(_compare.compare)
 app.command("plot")(_plot.plot)
 app.command("render")(_render.render)
+app.command("reproduce")(_reproduce.reproduce)
 
 
 def _err(message: str) -> None:
@@ -47,7 +49,10 @@ def main() -> None:
     from tvblf_cli.errors import TvblfError
 
     try:
-        app(standalone_mode=False)
+        # Without standalone mode click returns (not raises) the code of a typer.Exit raised by a command.
+        code = app(standalone_mode=False)
+        if isinstance(code, int) and code != 0:
+            sys.exit(code)
     except TvblfError as exc:
         _err(str(exc))
         sys.exit(exc.exit_code)
@@ -56,13 +61,28 @@ def main() -> None:
     except typer.Abort:
         _err("aborted")
         sys.exit(130)
-    except Exception as exc:  # click's usage errors
+    except Exception as exc:  # usage errors from click (vendored by recent typer as typer._click)
+        if _is_click_error(exc):
+            exc.show()  # type: ignore[attr-defined]
+            sys.exit(getattr(exc, "exit_code", 2))
+        raise
+
+
+def _is_click_error(exc: Exception) -> bool:
+    classes = []
+    try:
+        from typer._click.exceptions import ClickException as vendored  # typer >= 0.20
+
+        classes.append(vendored)
+    except ImportError:
+        pass
+    try:
         import click
 
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise
+        classes.append(click.ClickException)
+    except ImportError:
+        pass
+    return isinstance(exc, tuple(classes))
 
 
 if __name__ == "__main__":  # pragma: no cover
