@@ -504,7 +504,8 @@ def _user_place(model: Any, raw_loc: tuple[Any, ...]) -> _Place:
     parent: Any = None
     at_loc: Any = model
     for part in raw_loc:
-        members = _leaves(current) if current is not None else []
+        # Optional[X] is not a union to pydantic (no label in the location): drop None before deciding.
+        members = [m for m in _leaves(current) if m is not type(None)] if current is not None else []
         if len(members) > 1:
             chosen = None
             for m in members:
