@@ -43,10 +43,19 @@ def plot(
         raise TvblfError(f"--size: unknown size {size!r}; allowed: single, double")
     if dpi < 150 or dpi > 1200:
         raise TvblfError(f"--dpi: {dpi} is outside the allowed range 150..1200")
-    # A directory argument is a sweep (issue 9): dispatch here to its own plotting module when it exists.
+    # A directory holding summary.csv is a sweep (issue 9, docs/sweeps.md): each metric against each axis.
     for path in logs:
         if path.is_dir():
-            raise TvblfError(f"{path}: is a directory; tvblf plot takes run logs (.h5 files)")
+            if not (path / "summary.csv").is_file():
+                raise TvblfError(f"{path}: is a directory without summary.csv; tvblf plot takes run logs (.h5 "
+                                 "files) or a sweep folder written by 'tvblf sweep'")
+            if len(logs) > 1:
+                raise TvblfError(f"{path}: is a sweep folder; give it alone (one sweep per tvblf plot)")
+            from tvblf_cli.sweep_plot import write_sweep_figures
+
+            for written_path in write_sweep_figures(path, out, formats, dpi=dpi):
+                typer.echo(str(written_path))
+            return
 
     from tvblf_cli.plotting import Style, default_out_dir, load_runs, write_figures
 
