@@ -11,13 +11,23 @@ from tests.conftest import EXAMPLES, PAPER, ROOT
 
 
 def test_every_shipped_scenario_loads():
+    """Every YAML under scenarios/ is a valid scenario, sweep or claims file (sweeps and claims load elsewhere)."""
+    from tvblf_cli.claims import load_claims
+    from tvblf_cli.sweep import is_sweep_file, load_sweep_file
+
     files = sorted((ROOT / "scenarios").rglob("*.yaml"))
     assert files
+    n_scenarios = 0
     for path in files:
         if path.name == "claims.yaml":
-            continue
-        loaded = load_scenario(path)
-        assert loaded.scenario.name == path.stem, path
+            load_claims(path)
+        elif is_sweep_file(path):
+            load_sweep_file(path)
+        else:
+            loaded = load_scenario(path)
+            assert loaded.scenario.name == path.stem, path
+            n_scenarios += 1
+    assert n_scenarios >= 10
 
 
 def test_article_defaults_are_the_printed_values():
