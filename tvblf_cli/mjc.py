@@ -34,6 +34,9 @@ MJ_JACSITE = 6
 MJ_FWDPOSITION = 7
 MJ_FWDVELOCITY = 8
 MJ_INVERSE = 9
+MJ_KINEMATICS = 10
+MJ_COMPOS = 11
+MJ_COMVEL = 12
 _NAMES = (
     "mj_step",
     "mj_step1",
@@ -45,6 +48,9 @@ _NAMES = (
     "mj_fwdPosition",
     "mj_fwdVelocity",
     "mj_inverse",
+    "mj_kinematics",
+    "mj_comPos",
+    "mj_comVel",
 )
 
 

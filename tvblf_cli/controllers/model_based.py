@@ -4,9 +4,16 @@ A model-based law cannot call Pinocchio from inside the compiled loop, so it own
 built once in ``pack`` from the scenario's ``robot`` section with the law's ``model_error`` applied through
 ``mujoco.MjSpec`` edits before compiling. The law calls MuJoCo's inverse dynamics on that model through the
 function table (:mod:`tvblf_cli.mjc`): it writes q, dq and the wanted acceleration into its own mjData (viewed in
-place with ``numba.carray`` from addresses packed into the law's integer parameters) and calls ``mj_inverse``:
+place with ``numba.carray`` from addresses packed into the law's integer parameters) and runs the recursive
+Newton-Euler algorithm (the stages of ``mj_inverse`` this model needs: mj_kinematics, mj_comPos, mj_comVel, mj_rne,
+plus the drives' armature * ddq, which rne leaves out):
 
     tau_model = M_hat(q) ddq + C_hat(q, dq) dq + G_hat(q)
+
+``mj_inverse`` itself would also build and factorise the mass matrix and run the (disabled) constraint and passive
+stages: 1.9 us per call against 0.8 us for these stages on this arm, i.e. it alone cost a third of a physics step
+per control update (docs/performance.md). The controller model has no passive forces (no joint damping or springs)
+and no constraints, so the two are the same quantity.
 
 Pinocchio is the reference this is checked against (tests/controllers/test_model_based.py compares it with
 ``pinocchio.rnea``/``crba`` on the same, equally mis-scaled, model to ~1e-10 relative), so "computed torque with
@@ -31,8 +38,8 @@ LINK_NAMES = tuple(f"link{i}" for i in range(1, 8))
 """The moving bodies of the arm, in joint order; ``mass_scale`` has one factor per link."""
 
 # Slots of the model addresses at the start of a model-based law's integer parameters.
-I_QPOS, I_QVEL, I_QACC, I_QFRC_INVERSE = range(4)
-N_MODEL_IPARAMS = 4
+I_QPOS, I_QVEL, I_QACC, I_QFRC_INVERSE, I_ARMATURE = range(5)
+N_MODEL_IPARAMS = 5
 
 
 class ModelErrorSpec(StrictModel):
@@ -80,7 +87,7 @@ def build_controller_model(robot: Any, model_error: ModelErrorSpec) -> tuple[Any
 def model_iparams(data: Any) -> list[int]:
     """Addresses of the mjData arrays the compiled laws read and write, in the I_* slot order."""
     return [mjc.array_address(data.qpos), mjc.array_address(data.qvel), mjc.array_address(data.qacc),
-            mjc.array_address(data.qfrc_inverse)]
+            mjc.array_address(data.qfrc_inverse), mjc.array_address(data.model.dof_armature)]
 
 
 def model_facts(robot: Any, model_error: ModelErrorSpec) -> dict[str, object]:
@@ -94,33 +101,38 @@ def model_facts(robot: Any, model_error: ModelErrorSpec) -> dict[str, object]:
 
 @njit(cache=True)
 def inverse_dynamics(I, mp, dp, fn, q, dq, ddq, out):  # type: ignore[no-untyped-def]
-    """out = M_hat(q) ddq + C_hat(q, dq) dq + G_hat(q) on the controller's model (mj_inverse, no allocation)."""
+    """out = M_hat(q) ddq + C_hat(q, dq) dq + G_hat(q) on the controller's model (RNE stages, no allocation)."""
     n = q.shape[0]
     qpos = carray(mjc.float_ptr(I[I_QPOS]), n)
     qvel = carray(mjc.float_ptr(I[I_QVEL]), n)
     qacc = carray(mjc.float_ptr(I[I_QACC]), n)
     qfrc = carray(mjc.float_ptr(I[I_QFRC_INVERSE]), n)
+    armature = carray(mjc.float_ptr(I[I_ARMATURE]), n)
     for i in range(n):
         qpos[i] = q[i]
         qvel[i] = dq[i]
         qacc[i] = ddq[i]
-    mjc.call_md(fn[mjc.MJ_INVERSE], mp, dp)
+    mjc.call_md(fn[mjc.MJ_KINEMATICS], mp, dp)
+    mjc.call_md(fn[mjc.MJ_COMPOS], mp, dp)
+    mjc.call_md(fn[mjc.MJ_COMVEL], mp, dp)
+    mjc.call_md_i_p(fn[mjc.MJ_RNE], mp, dp, 1, I[I_QFRC_INVERSE])  # rigid-body M ddq + C dq + G
     for i in range(n):
-        out[i] = qfrc[i]
+        out[i] = qfrc[i] + armature[i] * ddq[i]
 
 
 @njit(cache=True)
 def gravity(I, mp, dp, fn, q, out):  # type: ignore[no-untyped-def]
-    """out = G_hat(q): inverse dynamics of the controller's model at zero velocity and acceleration."""
+    """out = G_hat(q): RNE of the controller's model at zero velocity and acceleration (no mass matrix needed)."""
     n = q.shape[0]
     qpos = carray(mjc.float_ptr(I[I_QPOS]), n)
     qvel = carray(mjc.float_ptr(I[I_QVEL]), n)
-    qacc = carray(mjc.float_ptr(I[I_QACC]), n)
     qfrc = carray(mjc.float_ptr(I[I_QFRC_INVERSE]), n)
     for i in range(n):
         qpos[i] = q[i]
         qvel[i] = 0.0
-        qacc[i] = 0.0
-    mjc.call_md(fn[mjc.MJ_INVERSE], mp, dp)
+    mjc.call_md(fn[mjc.MJ_KINEMATICS], mp, dp)
+    mjc.call_md(fn[mjc.MJ_COMPOS], mp, dp)
+    mjc.call_md(fn[mjc.MJ_COMVEL], mp, dp)  # rne reads the body velocities: they must be those of qvel = 0
+    mjc.call_md_i_p(fn[mjc.MJ_RNE], mp, dp, 0, I[I_QFRC_INVERSE])  # flg_acc = 0: bias forces only, here G
     for i in range(n):
         out[i] = qfrc[i]
