@@ -1,25 +1,30 @@
 """Sweep throughput with 1 and 2 local worker processes (docs/performance.md, section "Sweeps").
 
-    python benchmarks/bench_sweep.py [--runs 24] [--duration 20] [--repeat 3] [--jobs 1 2]
+    python benchmarks/bench_sweep.py [--runs 24] [--duration 20] [--repeat 5] [--json FILE]
 
-Runs a grid of ``--runs`` values of controller.k2 over scenarios/paper/fig1_tracking.yaml (the article's 20 s
-run by default) into a fresh temporary folder for each job count, alternating job counts within each repeat so
-that a change in the machine's load hits both alike. Reports, per job count:
+A grid of ``--runs`` values of controller.k2 over scenarios/paper/fig1_tracking.yaml (the article's 20 s run by
+default), each job count in a fresh temporary folder, the order of the job counts alternating between repeats so
+that a change in the machine's load hits both alike. Per measurement:
 
-- end-to-end: wall time of the whole sweep (cluster start, worker imports, every run, summary, shutdown);
-- steady state: runs per second between the first row each worker returned and the last row, i.e. what the
-  sweep sustains once workers are warm -- the number that shows whether runs pay start-up, imports or JIT
-  compilation each time (they should not: workers stay warm).
+- sweep end-to-end: wall time of ``plan`` + ``run_sweep`` (cluster start, worker imports, every run, summary,
+  shutdown);
+- sweep steady state: runs per second between the first row every worker returned and the last row: what the
+  sweep sustains once its workers are warm. If runs paid process start-up, imports or JIT compilation each time,
+  this is where it would show;
+- ceiling: the same task function (``tvblf_cli.sweep.run_task``, forced to simulate) called in a loop by 1 or 2
+  plain, pre-warmed processes started together, without Dask: what this machine gives for this work, and so the
+  best the sweep could do.
 
-The load average (``os.getloadavg``) is printed before and after each measurement: other processes on the
-machine take cores from the workers, and a ratio measured under load is a floor, not the capability.
-A warm-up sweep first fills numba's cache so no measured run compiles.
+The machine is shared (other processes take cores at times), so each figure is reported as the best and the
+median over the repeats, with the load average (``os.getloadavg``) before each measurement. The best is the
+code's capability when the cores were free; the median shows the noise.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing as mp
 import os
 import statistics
 import tempfile
@@ -29,7 +34,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def one(runs: int, duration: float, jobs: int, out: Path) -> dict:
+def _plan(runs: int, duration: float, out: Path, force: bool = False):  # type: ignore[no-untyped-def]
+    from tvblf_cli import sweep as sw
+
+    values = ",".join(str(10 + i) for i in range(runs))
+    spec = sw.make_spec(ROOT / "scenarios/paper/fig1_tracking.yaml", [f"duration={duration}", f"controller.k2={values}"])
+    return sw.plan(spec, out, after=min(1.0, duration / 2), force=force)
+
+
+def sweep_once(runs: int, duration: float, jobs: int, out: Path) -> dict:
     from tvblf_cli import sweep as sw
 
     times: list[float] = []
@@ -38,49 +51,76 @@ def one(runs: int, duration: float, jobs: int, out: Path) -> dict:
         def update(self, row: dict) -> None:
             times.append(time.perf_counter())
 
-    load0 = os.getloadavg()[0]
+    load = os.getloadavg()[0]
     t0 = time.perf_counter()
-    values = ",".join(str(10 + i) for i in range(runs))
-    plan = sw.plan(sw.make_spec(ROOT / "scenarios/paper/fig1_tracking.yaml", [f"duration={duration}",
-                                                                               f"controller.k2={values}"]), out,
-                   after=min(1.0, duration / 2))
-    result = sw.run_sweep(plan, jobs=jobs, progress=Clock())
+    result = sw.run_sweep(_plan(runs, duration, out), jobs=jobs, progress=Clock())
     t_end = time.perf_counter()
     assert result.counts.get("completed") == runs, result.counts
     k = min(jobs, runs - 1)
-    steady = (runs - k) / (times[-1] - times[k - 1])
-    return {"jobs": jobs, "runs": runs, "duration": duration, "end_to_end_s": t_end - t0,
-            "steady_runs_per_s": steady, "mean_task_s": statistics.mean(r["task_time_s"] for r in result.rows),
-            "load_before": load0, "load_after": os.getloadavg()[0]}
+    return {"what": "sweep", "jobs": jobs, "end_to_end_s": t_end - t0,
+            "steady_runs_per_s": (runs - k) / (times[-1] - times[k - 1]),
+            "mean_task_s": statistics.mean(r["task_time_s"] for r in result.rows), "load": load}
+
+
+def _ceiling_worker(tasks: list, barrier, queue) -> None:  # type: ignore[no-untyped-def]
+    from tvblf_cli.sweep import run_task
+
+    run_task(tasks[0])  # warm: imports, the compiled loop from numba's cache
+    barrier.wait()
+    t0 = time.perf_counter()
+    for task in tasks[1:]:
+        run_task(task)
+    queue.put((time.perf_counter() - t0, len(tasks) - 1))
+
+
+def ceiling_once(runs: int, duration: float, jobs: int, out: Path) -> dict:
+    plan = _plan(runs + jobs, duration, out, force=True)
+    tasks = [r.task for r in plan.runs]
+    ctx = mp.get_context("spawn")
+    barrier, queue = ctx.Barrier(jobs), ctx.Queue()
+    load = os.getloadavg()[0]
+    procs = [ctx.Process(target=_ceiling_worker, args=(tasks[i::jobs], barrier, queue)) for i in range(jobs)]
+    for p in procs:
+        p.start()
+    results = [queue.get() for _ in procs]
+    for p in procs:
+        p.join()
+    done = sum(n for _, n in results)
+    return {"what": "ceiling", "jobs": jobs, "steady_runs_per_s": done / max(t for t, _ in results), "load": load}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=24)
     ap.add_argument("--duration", type=float, default=20.0)
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--json", type=Path, help="also write the measurements here")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", type=Path, help="also write every measurement here")
     args = ap.parse_args()
     results = []
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-sweep-") as tmp:
-        one(2, 0.2, 1, Path(tmp) / "warmup")  # fill numba's cache for this source tree
+        sweep_once(2, 0.2, 1, Path(tmp) / "warmup")  # fill numba's cache for this source tree
         for rep in range(args.repeat):
-            order = args.jobs if rep % 2 == 0 else list(reversed(args.jobs))
+            order = [1, 2] if rep % 2 == 0 else [2, 1]
             for jobs in order:
-                r = one(args.runs, args.duration, jobs, Path(tmp) / f"r{rep}-j{jobs}")
-                r["repeat"] = rep
-                results.append(r)
-                print(f"repeat {rep} jobs {jobs}: end-to-end {r['end_to_end_s']:.2f} s, steady "
-                      f"{r['steady_runs_per_s']:.2f} runs/s, mean task {r['mean_task_s']:.3f} s, "
-                      f"load {r['load_before']:.2f} -> {r['load_after']:.2f}", flush=True)
-    if len(args.jobs) == 2:
-        j1, j2 = args.jobs
-        for rep in range(args.repeat):
-            a = next(r for r in results if r["repeat"] == rep and r["jobs"] == j1)
-            b = next(r for r in results if r["repeat"] == rep and r["jobs"] == j2)
-            print(f"repeat {rep}: speed-up {j2} vs {j1} jobs: end-to-end {a['end_to_end_s'] / b['end_to_end_s']:.2f}x, "
-                  f"steady {b['steady_runs_per_s'] / a['steady_runs_per_s']:.2f}x")
+                for kind in ("sweep", "ceiling"):
+                    folder = Path(tmp) / f"{kind}-r{rep}-j{jobs}"
+                    fn = sweep_once if kind == "sweep" else ceiling_once
+                    r = fn(args.runs, args.duration, jobs, folder)
+                    r["repeat"] = rep
+                    results.append(r)
+                    extra = (f"end-to-end {r['end_to_end_s']:.2f} s, mean task {r['mean_task_s']:.3f} s, "
+                             if kind == "sweep" else "")
+                    print(f"repeat {rep} {kind:7s} jobs {jobs}: {extra}steady {r['steady_runs_per_s']:.2f} runs/s, "
+                          f"load {r['load']:.2f}", flush=True)
+    print(f"\n{args.runs} runs of {args.duration:g} s, {args.repeat} repeats (best / median):")
+    for kind, key in (("sweep", "steady_runs_per_s"), ("sweep", "end_to_end_s"), ("ceiling", "steady_runs_per_s")):
+        vals = {j: [r[key] for r in results if r["what"] == kind and r["jobs"] == j] for j in (1, 2)}
+        best = min if key == "end_to_end_s" else max
+        b1, b2 = best(vals[1]), best(vals[2])
+        m1, m2 = statistics.median(vals[1]), statistics.median(vals[2])
+        ratio = (lambda a, b: a / b) if key == "end_to_end_s" else (lambda a, b: b / a)
+        print(f"  {kind} {key}: 1 job {b1:.2f} / {m1:.2f}, 2 jobs {b2:.2f} / {m2:.2f}; "
+              f"2 vs 1: {ratio(b1, b2):.2f}x / {ratio(m1, m2):.2f}x")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 

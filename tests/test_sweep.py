@@ -42,12 +42,12 @@ def _plan(tmp: Path, axes: list[str], samples: int | None = None, seed: int = 0,
 
 def _stable(doc: dict) -> list[dict]:
     """The rows of summary.json without what depends on when and where a run was executed."""
-    return [{k: v for k, v in row.items() if k not in sw.TIMING_FIELDS} for row in doc["runs"]]
+    return [{k: v for k, v in row.items() if k not in sw.EXECUTION_FIELDS} for row in doc["runs"]]
 
 
 def _csv_stable(path: Path) -> list[dict]:
     with open(path, newline="") as fh:
-        return [{k: v for k, v in row.items() if k not in sw.TIMING_FIELDS} for row in csv.DictReader(fh)]
+        return [{k: v for k, v in row.items() if k not in sw.EXECUTION_FIELDS} for row in csv.DictReader(fh)]
 
 
 def test_plan_is_the_cartesian_product_in_axis_order(tmp_path):
@@ -116,6 +116,8 @@ def test_grid_on_local_processes_and_on_a_cluster_give_identical_summaries(run_c
     assert _stable(a) == _stable(b)
     assert a["metric_function"] == b["metric_function"] and a["metrics"] and a["axes"] == b["axes"]
     assert _csv_stable(local / "summary.csv") == _csv_stable(tmp_path / "dask" / "summary.csv")
+    # workers stay warm: the 9 runs of `--jobs 2` ran in (at most) 2 processes, not one process per run
+    assert len({r["worker"] for r in a["runs"]}) <= 2 and all(r["worker"] for r in a["runs"])
     # every metric is in both per-joint and aggregated form
     first = a["runs"][0]
     name = a["metrics"][0]

@@ -31,6 +31,7 @@ import re
 import secrets
 import shlex
 import signal
+import socket
 import time
 import traceback
 import zlib
@@ -51,7 +52,7 @@ FINAL_STATUSES = ("completed", "diverged")
 """A log with one of these statuses is complete: a re-run of the sweep reuses it (unless --force)."""
 AGGREGATES = ("min", "mean", "max")
 """Per-joint metrics are also summarized over the joints by each of these (NaN joints ignored)."""
-TIMING_FIELDS = ("wall_time_s", "task_time_s", "reused")
+EXECUTION_FIELDS = ("wall_time_s", "task_time_s", "reused", "worker")
 """Row fields that depend on when and where a run was executed, not on what it computed."""
 SWEEP_FILE_KEYS = ("scenario", "description", "overrides", "axes", "samples", "seed")
 
@@ -447,6 +448,7 @@ def run_task(task: Task) -> dict[str, Any]:
         except Exception as exc:  # a metric that cannot cope with this log: record it, keep going
             row.update(status="failed", reason=f"metrics failed: {type(exc).__name__}: {exc}")
     row["task_time_s"] = time.perf_counter() - started
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
 
 
@@ -638,6 +640,7 @@ def _execute(client: Any, sweep: SweepPlan, rows: list[dict[str, Any] | None], p
         futures[fut] = spec
     progress.start(len(sweep.runs))
     last_write = time.perf_counter()
+    interval = summary_every_s
     pending = as_completed(futures)
     try:
         while not pending.is_empty():
@@ -649,9 +652,12 @@ def _execute(client: Any, sweep: SweepPlan, rows: list[dict[str, Any] | None], p
                 continue
             for fut in batch:
                 _collect(fut, futures[fut], rows, progress)
-            if time.perf_counter() - last_write > summary_every_s:
-                write_summary(sweep, rows, time.perf_counter() - started)
+            if time.perf_counter() - last_write > interval:
+                t0 = time.perf_counter()
+                write_summary(sweep, rows, t0 - started)
                 last_write = time.perf_counter()
+                # a summary of many thousand rows takes a while to write: keep that under 5 % of the time
+                interval = max(summary_every_s, 20 * (last_write - t0))
     finally:
         if flag.signum is not None or not pending.is_empty():
             with contextlib.suppress(Exception):
@@ -719,7 +725,8 @@ def build_rows(sweep: SweepPlan, rows: list[dict[str, Any] | None]) -> tuple[lis
             "run": spec.name, "index": spec.index, "sample": spec.sample, "values": dict(spec.values),
             "overrides": list(spec.overrides), "status": row.get("status", ""), "reason": row.get("reason", ""),
             "reused": bool(row.get("reused", False)), "wall_time_s": row.get("wall_time_s", math.nan),
-            "task_time_s": row.get("task_time_s", math.nan), "log": f"runs/{spec.name}.h5",
+            "task_time_s": row.get("task_time_s", math.nan), "worker": row.get("worker", ""),
+            "log": f"runs/{spec.name}.h5",
             "joints": row.get("joints"), "metrics": row.get("metrics") or {},
         })
     counts: dict[str, int] = {}
@@ -746,7 +753,7 @@ def write_summary(sweep: SweepPlan, raw_rows: list[dict[str, Any] | None], elaps
     axes = [a for a in sweep.spec.axes if a.kind != "fixed"]
 
     header = ["run", "index", "sample", *[a.key for a in axes], "status", "reason", "reused", "wall_time_s",
-              "task_time_s", "overrides", "log"]
+              "task_time_s", "worker", "overrides", "log"]
     metric_cols: list[tuple[str, str, Any]] = []
     for name in names:
         if widths[name] == 1:
@@ -761,6 +768,7 @@ def write_summary(sweep: SweepPlan, raw_rows: list[dict[str, Any] | None], elaps
         cells: list[Any] = [r["run"], r["index"], "" if r["sample"] is None else r["sample"]]
         cells += [_csv_value(r["values"].get(a.key)) for a in axes]
         cells += [r["status"], r["reason"], r["reused"], _csv_float(r["wall_time_s"]), _csv_float(r["task_time_s"]),
+                  r["worker"],
                   shlex.join(r["overrides"]), r["log"]]
         for _, name, j in metric_cols:
             vals = r["metrics"].get(name)
