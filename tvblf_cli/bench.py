@@ -29,13 +29,18 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
 from tvblf_cli.errors import ScenarioError
 
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper" / "fig1_tracking.yaml"
+
+def default_scenario() -> Path:
+    """scenarios/paper/fig1_tracking.yaml of the project (see tvblf_cli.paths)."""
+    from tvblf_cli.paths import paper_dir
+
+    return paper_dir("give a scenario with --scenario") / "fig1_tracking.yaml"
 
 # The issue's targets (issue 7). Ratios are per simulated step, against the bare Python mj_step loop.
 TARGET_RATIO_LOG = 1.5
@@ -51,7 +56,7 @@ LONG_LOG_EVERY = 10
 
 @dataclass
 class BenchOptions:
-    scenario: Path = DEFAULT_SCENARIO
+    scenario: Path = field(default_factory=default_scenario)
     repeats: int = 5
     steps: int | None = None
     """Physics steps per timed run; default: the scenario's own duration."""
@@ -62,9 +67,9 @@ class BenchOptions:
     quick: bool = False
 
     @classmethod
-    def quick_options(cls, scenario: Path = DEFAULT_SCENARIO) -> "BenchOptions":
+    def quick_options(cls, scenario: Path | None = None) -> "BenchOptions":
         """About ten seconds: short runs, one repeat, a 12 s "long" run. Numbers are indicative only."""
-        return cls(scenario=scenario, repeats=1, steps=1000, process_repeats=1, long_duration=12.0, quick=True)
+        return cls(scenario=scenario or default_scenario(), repeats=1, steps=1000, process_repeats=1, long_duration=12.0, quick=True)
 
 
 def _load(path: Path, overrides: list[str]) -> Any:

@@ -509,13 +509,13 @@ def strip_figure(frames: Sequence[Frame], title: str | None, size: str = "double
 
 def check_video(path: Path, width: int, height: int) -> None:
     """Refuse a video request that cannot succeed, before anything is rendered."""
+    if path.suffix.lower() != ".mp4":  # the user's input first, then what the machine lacks
+        raise TvblfError(f"--video: {path}: the file must end in .mp4")
     try:
         import imageio.v2  # noqa: F401
         import imageio_ffmpeg  # noqa: F401  (the ffmpeg binary)
     except ImportError:
         raise TvblfError("--video needs imageio and imageio-ffmpeg: pip install 'tvblf-cli[video]'") from None
-    if path.suffix.lower() != ".mp4":
-        raise TvblfError(f"--video: {path}: the file must end in .mp4")
     if width % 16 or height % 16:
         raise TvblfError(f"--video-size: {width}x{height}: width and height must be multiples of 16 (H.264 blocks)")
 

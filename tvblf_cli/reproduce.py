@@ -21,7 +21,6 @@ from tvblf_cli.claims import ClaimResult, ClaimsFile, Window, dump_claims_json, 
 from tvblf_cli.errors import Interrupted, SimulationDiverged, TvblfError
 from tvblf_cli.logio import RunLog, read_log
 
-PAPER_DIR = Path(__file__).resolve().parent.parent / "scenarios" / "paper"
 
 
 @dataclass
@@ -133,7 +132,12 @@ def reproduce(out: str | Path = "outputs/reproduction", quick: bool = False, cla
 
     started = time.perf_counter()
     out = Path(out)
-    claims_path = Path(claims_file) if claims_file is not None else PAPER_DIR / "claims.yaml"
+    if claims_file is not None:
+        claims_path = Path(claims_file)
+    else:
+        from tvblf_cli.paths import paper_dir
+
+        claims_path = paper_dir("pass --claims FILE") / "claims.yaml"
     spec = load_claims(claims_path)
     check_writable(out)
     outcomes, logs = run_all(spec, claims_path, out, quick, progress)
