@@ -499,7 +499,14 @@ def dask_client(jobs: int | None = None, scheduler: str | None = None, timeout: 
         finally:
             client.close()
         return
-    with _sigint_ignored():
+    import dask
+
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS). Setting
+    # it also switches off glibc's adaptive mmap threshold, so every large array of a run (log rows, the log read
+    # back for the metrics) is a fresh mmap with its page faults: 8-10 % of a run's time measured (docs/
+    # performance.md, "Sweeps"). A run's arrays are freed when it ends, so a worker's memory stays near one run's.
+    no_trim = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+    with _sigint_ignored(), dask.config.set(no_trim):
         # No dashboard (it needs bokeh); the scheduler's small HTTP server on a free port, not 8787, so that
         # another Dask cluster on this machine neither blocks nor warns.
         cluster = LocalCluster(n_workers=jobs or default_jobs(), threads_per_worker=1, processes=True,
