@@ -8,11 +8,13 @@ import math
 import numpy as np
 
 from tvblf_cli.controllers import REGISTRY
+from tests.conftest import ROOT
 
 
 def test_quick_bench_writes_wellformed_json(tmp_path, run_cli):
     out = tmp_path / "bench.json"
-    proc = run_cli("bench", "--quick", "--json", str(out), timeout=400)
+    # from the repository root, as a user runs it: the default scenario is scenarios/paper/fig1_tracking.yaml there
+    proc = run_cli("bench", "--quick", "--json", str(out), cwd=ROOT, timeout=400)
     assert proc.returncode == 0, proc.stderr
     assert "bare mj_step" in proc.stdout and "targets" in proc.stdout
     res = json.loads(out.read_text())
