@@ -89,6 +89,30 @@ def ceiling_once(runs: int, duration: float, jobs: int, out: Path) -> dict:
     return {"what": "ceiling", "jobs": jobs, "steady_runs_per_s": done / max(t for t, _ in results), "load": load}
 
 
+def _spin(queue) -> None:  # type: ignore[no-untyped-def]
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(20_000_000):
+        x += i
+    queue.put(time.perf_counter() - t0)
+
+
+def free_cores_check() -> tuple[float, float]:
+    """Seconds of a pure-Python loop alone and (the slower of) two at once: equal when two cores are free."""
+    ctx = mp.get_context("spawn")
+    out = []
+    for n in (1, 2):
+        queue = ctx.Queue()
+        procs = [ctx.Process(target=_spin, args=(queue,)) for _ in range(n)]
+        for p in procs:
+            p.start()
+        times = [queue.get() for _ in procs]
+        for p in procs:
+            p.join()
+        out.append(max(times))
+    return out[0], out[1]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=24)
@@ -100,6 +124,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-sweep-") as tmp:
         sweep_once(2, 0.2, 1, Path(tmp) / "warmup")  # fill numba's cache for this source tree
         for rep in range(args.repeat):
+            solo, pair = free_cores_check()
+            print(f"repeat {rep} free-core check: one loop {solo:.2f} s, two at once {pair:.2f} s "
+                  f"(equal when both cores are free)", flush=True)
             order = [1, 2] if rep % 2 == 0 else [2, 1]
             for jobs in order:
                 for kind in ("sweep", "ceiling"):
