@@ -19,7 +19,7 @@ def sweep(
         show_default=False)] = None,
     samples: Annotated[Optional[int], typer.Option("--samples", "-n", min=1,
                                                    help="Monte Carlo draws of the random axes")] = None,
-    seed: Annotated[Optional[int], typer.Option("--seed", min=0, help="Seed of the Monte Carlo draws [default: 0]",
+    seed: Annotated[Optional[int], typer.Option("--seed", min=0, help="Seed of the Monte Carlo draws (default 0)",
                                                 show_default=False)] = None,
     jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1,
                                                 help="Local worker processes [default: the core count]",
