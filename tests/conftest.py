@@ -42,3 +42,24 @@ def run_cli(tmp_path: Path):
                               cwd=cwd or tmp_path, timeout=timeout)
 
     return _run
+
+
+def main_in_process(monkeypatch, capsys, *args) -> tuple[int, str]:
+    """The console entry point in this process (the same error mapping as a real run, without a new interpreter).
+    Returns (exit code, stderr)."""
+    from tvblf_cli.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["tvblf", *map(str, args)])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_info:
+        main()
+    return int(exit_info.value.code or 0), capsys.readouterr().err
+
+
+def read_png(path: Path):  # type: ignore[no-untyped-def]
+    """A PNG as an (h, w, 3) uint8 array."""
+    import numpy as np
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGB"))

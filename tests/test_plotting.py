@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import PAPER
+from tests.conftest import PAPER, main_in_process, read_png
 
 PNG_DPI = 150  # the lowest resolution the command allows: fastest to write, still what a paper gets
 
@@ -34,24 +34,6 @@ def logs(tmp_path_factory) -> dict[str, Path]:
     return made
 
 
-def _main(monkeypatch, capsys, *args) -> tuple[int, str]:
-    """The console entry point in this process (the same error mapping as a real run, without a new interpreter)."""
-    import sys
-
-    from tvblf_cli.cli import main
-
-    monkeypatch.setattr(sys, "argv", ["tvblf", *map(str, args)])
-    capsys.readouterr()
-    with pytest.raises(SystemExit) as exit_info:
-        main()
-    return int(exit_info.value.code or 0), capsys.readouterr().err
-
-
-def _png(path: Path) -> np.ndarray:
-    from PIL import Image
-
-    with Image.open(path) as im:
-        return np.asarray(im.convert("RGB"))
 
 
 def _not_blank(img: np.ndarray) -> None:
@@ -75,7 +57,7 @@ def test_one_run_writes_every_figure_at_its_size(run_cli, logs, tmp_path):
     written = [Path(line) for line in res.stdout.split()]
     assert sorted(p.name for p in written) == sorted(f"{name}.png" for name in FIGURES)
     for name in ("position_error", "velocity_error", "acceleration", "torque", "estimate", "reference"):
-        img = _png(folder / f"{name}.png")
+        img = read_png(folder / f"{name}.png")
         # double-column width exactly (no bbox cropping): 7.16 in at 150 dpi
         assert img.shape[1] == round(7.16 * PNG_DPI), name
         _not_blank(img)
@@ -90,7 +72,7 @@ def test_figure_pixel_size_is_figsize_times_dpi(logs, tmp_path):
         w_in, h_in = fig.get_size_inches()
         assert w_in == pytest.approx(width)
         out = save_figure(fig, tmp_path / f"{size}.png", "png", PNG_DPI)
-        img = _png(out)
+        img = read_png(out)
         assert img.shape[:2] == (round(h_in * PNG_DPI), round(w_in * PNG_DPI))
         _not_blank(img)
 
@@ -114,7 +96,7 @@ def test_several_runs_overlay_with_one_legend_entry_each(run_cli, logs):
     assert res.returncode == 0, res.stderr
     folder = logs["fig1"].parent / "fig1_tracking_vs_fig1_k3_zero" / "figures"
     for name in ("position_error", "reference"):
-        _not_blank(_png(folder / f"{name}.png"))
+        _not_blank(read_png(folder / f"{name}.png"))
     runs = load_runs([logs["fig1"], logs["nosat"]])
     for name in ("velocity_error", "estimate"):
         texts = _texts(FIGURES[name](runs, Style()))
@@ -177,7 +159,7 @@ def test_failed_run_is_plotted_and_marked(run_cli, logs, tmp_path):
     assert any("INTERRUPTED: SIGINT at t = 1 s" in t for t in _texts(fig))
     res = run_cli("plot", log, "--dpi", str(PNG_DPI), "-f", "torque", "--out", tmp_path / "f")
     assert res.returncode == 0, res.stderr
-    _not_blank(_png(tmp_path / "f" / "torque.png"))
+    _not_blank(read_png(tmp_path / "f" / "torque.png"))
 
 
 def test_disturbance_window_is_shaded(logs):
@@ -264,7 +246,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(run_cli, monkeypatch, c
     res = run_cli("plot", truncated, "--out", out)  # one real process: exit code and stderr as a user sees them
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
     for args, expected in cases:
-        code, err = _main(monkeypatch, capsys, "plot", *args, "--out", out)
+        code, err = main_in_process(monkeypatch, capsys, "plot", *args, "--out", out)
         assert code == 2, (args, err)
         lines = err.strip().splitlines()
         assert len(lines) == 1 and expected in lines[0], (args, err)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import PAPER
+from tests.conftest import PAPER, main_in_process, read_png
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -24,24 +24,6 @@ def log(tmp_path_factory) -> Path:
     return run(load_scenario(PAPER / "fig1_tracking.yaml", ["duration=1"]), out).path
 
 
-def _main(monkeypatch, capsys, *args) -> tuple[int, str]:
-    """The console entry point in this process (the same error mapping as a real run, without a new interpreter)."""
-    import sys
-
-    from tvblf_cli.cli import main
-
-    monkeypatch.setattr(sys, "argv", ["tvblf", *map(str, args)])
-    capsys.readouterr()
-    with pytest.raises(SystemExit) as exit_info:
-        main()
-    return int(exit_info.value.code or 0), capsys.readouterr().err
-
-
-def _png(path: Path) -> np.ndarray:
-    from PIL import Image
-
-    with Image.open(path) as im:
-        return np.asarray(im.convert("RGB"))
 
 
 def test_render_writes_frames_and_strip(run_cli, log, tmp_path):
@@ -50,14 +32,14 @@ def test_render_writes_frames_and_strip(run_cli, log, tmp_path):
     frames = sorted((tmp_path / "r").glob("frame[0-9]*.png"))
     # the last logged row of a 1 s run at 1 ms is t = 0.999 s: the nearest logged state is shown, and named
     assert [f.name for f in frames] == ["frame01_t000.000.png", "frame02_t000.500.png", "frame03_t000.999.png"]
-    images = [_png(f) for f in frames]
+    images = [read_png(f) for f in frames]
     for img in images:
         assert img.shape == (SIZE[1], SIZE[0], 3)
         assert img.std() > 10.0  # floor, arm and shadow: far from a uniform (blank or black) image
     # theta_d = sin t: the arm moves by about 0.84 rad per joint between t = 0 and t = 1, which the pictures show
     diff = np.abs(images[0].astype(int) - images[2].astype(int)).max(axis=2)
     assert (diff > 40).mean() > 0.01
-    strip = _png(tmp_path / "r" / "frames.png")
+    strip = read_png(tmp_path / "r" / "frames.png")
     assert strip.shape[1] == round(7.16 * 300)  # double-column width at 300 dpi
     assert strip.std() > 10.0
 
@@ -111,7 +93,7 @@ def test_bad_input_is_one_line_exit_2(monkeypatch, capsys, log, tmp_path):
     for args, expected in cases:
         out = tmp_path / "out"
         size = () if "--size" in args else ("--size", "160x120")
-        code, err = _main(monkeypatch, capsys, "render", *args, *size, "--out", out)
+        code, err = main_in_process(monkeypatch, capsys, "render", *args, *size, "--out", out)
         assert code == 2, (args, err)
         lines = err.strip().splitlines()
         assert len(lines) == 1 and expected in lines[0], (args, err)
