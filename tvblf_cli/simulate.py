@@ -8,6 +8,7 @@ everything it simulated.
 from __future__ import annotations
 
 import datetime as _dt
+from functools import lru_cache
 import platform
 import signal
 import subprocess
@@ -260,7 +261,10 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     return status, reason, k, (failed if status == "diverged" else k) * plant.dt
 
 
+@lru_cache(maxsize=1)
 def _git_sha() -> str:
+    """The checkout's commit, asked once per process: a child process per run cost time in sweeps and, started
+    from a worker thread, briefly inherited other threads' HDF5 file locks."""
     try:
         out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
                              text=True, timeout=2)
