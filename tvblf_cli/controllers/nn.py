@@ -25,7 +25,8 @@ from numba import njit
 
 from tvblf_cli.controllers.base import PackedController
 from tvblf_cli.controllers.tvblf_nn import (
-    _K1, _W_BAR, AdaptiveNnConfig, adaptive_torque, pack_network,
+    _GAMMA, _K1, _K2, _K3, _LAM, _SAT, _SIGMA, _W_BAR, _WIDTH,
+    AdaptiveNnConfig, network_output, pack_network,
 )
 
 KIND_ID = 1
@@ -63,6 +64,21 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         alpha = dqd[i] - k1 * e1
         dalpha = -k1 * de1 + ddqd[i]
         e2 = dq[i] - alpha
-        # the barrier term A of the article's law becomes e1 = dV1/de1 for V1 = e1^2/2
-        adaptive_torque(P, X, I, S, i, dt, q, dq, ddq, qd, dqd, ddqd, e1, de1, e2, alpha, dalpha, k1, e1,
-                        tau, nhat, aux, DQ_GAIN_AUX)
+        r = P[_LAM, i] * e1 + de1
+        sat = r / P[_SAT, i]
+        sat_slope = P[_K3, i] / P[_SAT, i]
+        if sat > 1.0:
+            sat = 1.0
+            sat_slope = 0.0
+        elif sat < -1.0:
+            sat = -1.0
+            sat_slope = 0.0
+        f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
+                               e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
+        w_bar = P[_W_BAR, i]
+        tau[i] = w_bar * (dalpha - P[_K2, i] * e2 - e1 - P[_K3, i] * sat + f_hat)
+        nhat[i] = w_bar * f_hat
+        aux[0, i] = alpha
+        aux[1, i] = dalpha
+        aux[2, i] = e2
+        aux[DQ_GAIN_AUX, i] = -w_bar * (k1 + P[_K2, i] + sat_slope)

@@ -221,33 +221,6 @@ def network_output(S: np.ndarray, X: np.ndarray, I: np.ndarray, i: int, width: f
 
 
 @njit(cache=True, inline="always")
-def adaptive_torque(P, X, I, S, i, dt, q, dq, ddq, qd, dqd, ddqd, e1, de1, e2, alpha, dalpha, gain, position_term,
-                    tau, nhat, aux, dq_gain_row):  # type: ignore[no-untyped-def]
-    """The part shared with the unconstrained baseline, for joint i: the saturation robust term, the network and
-    its adaptive step, tau = W_bar (dalpha - K2 e2 - position_term - k3 sat(r) + f_hat), and the logged signals
-    alpha, dalpha, e2 (rows 0-2) and dtau/ddq (row ``dq_gain_row``; ``gain`` is the law's position gain, k1 + s or
-    k1). ``position_term`` is the barrier term A (tvblf_nn) or e1 (nn)."""
-    r = P[_LAM, i] * e1 + de1
-    sat = r / P[_SAT, i]
-    sat_slope = P[_K3, i] / P[_SAT, i]
-    if sat > 1.0:
-        sat = 1.0
-        sat_slope = 0.0
-    elif sat < -1.0:
-        sat = -1.0
-        sat_slope = 0.0
-    f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
-                           e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
-    w_bar = P[_W_BAR, i]
-    tau[i] = w_bar * (dalpha - P[_K2, i] * e2 - position_term - P[_K3, i] * sat + f_hat)
-    nhat[i] = w_bar * f_hat
-    aux[0, i] = alpha
-    aux[1, i] = dalpha
-    aux[2, i] = e2
-    aux[dq_gain_row, i] = -w_bar * (gain + P[_K2, i] + sat_slope)
-
-
-@njit(cache=True, inline="always")
 def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, nhat, aux):  # type: ignore[no-untyped-def]
     """The compiled law (see the module docstring and controllers.base.COMPUTE_SIGNATURE_DOC)."""
     p = I[0]
@@ -279,7 +252,23 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         e2 = dq[i] - alpha
         k = kb if e1 > 0.0 else ka
         A = barrier_term(e1, k, p)
-        adaptive_torque(P, X, I, S, i, dt, q, dq, ddq, qd, dqd, ddqd, e1, de1, e2, alpha, dalpha, gain, A,
-                        tau, nhat, aux, DQ_GAIN_AUX)
+        r = P[_LAM, i] * e1 + de1
+        sat = r / P[_SAT, i]
+        sat_slope = P[_K3, i] / P[_SAT, i]
+        if sat > 1.0:
+            sat = 1.0
+            sat_slope = 0.0
+        elif sat < -1.0:
+            sat = -1.0
+            sat_slope = 0.0
+        f_hat = network_output(S, X, I, i, P[_WIDTH, i], q[i], dq[i], ddq[i], qd[i], dqd[i], ddqd[i],
+                               e1, e2, alpha, dalpha, e2, P[_GAMMA, i] * dt, P[_SIGMA, i])
+        w_bar = P[_W_BAR, i]
+        tau[i] = w_bar * (dalpha - P[_K2, i] * e2 - A - P[_K3, i] * sat + f_hat)
+        nhat[i] = w_bar * f_hat
+        aux[0, i] = alpha
+        aux[1, i] = dalpha
+        aux[2, i] = e2
         aux[3, i] = A
         aux[4, i] = s
+        aux[DQ_GAIN_AUX, i] = -w_bar * (gain + P[_K2, i] + sat_slope)
