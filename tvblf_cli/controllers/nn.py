@@ -64,6 +64,8 @@ def compute(P, X, I, S, t, dt, q, dq, ddq, qd, dqd, ddqd, env, mp, dp, fn, tau, 
         alpha = dqd[i] - k1 * e1
         dalpha = -k1 * de1 + ddqd[i]
         e2 = dq[i] - alpha
+        # The lines from here on repeat tvblf_nn.compute's tail on purpose: factored into one shared inlined
+        # function, the two laws cost 1.85x instead of 1.50x a bare mj_step per step (tvblf bench, measured).
         r = P[_LAM, i] * e1 + de1
         sat = r / P[_SAT, i]
         sat_slope = P[_K3, i] / P[_SAT, i]
