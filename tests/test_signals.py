@@ -60,14 +60,19 @@ def _finish(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
-def test_signal_writes_interrupted_log(tmp_path, signum, code):
+def _run_over_previous_log(tmp_path):  # type: ignore[no-untyped-def]
+    """Start a long run whose target already holds a previous log; return once it is inside its loop."""
     out = tmp_path / "out"
     out.mkdir()
     final = out / "fig1_tracking.h5"
     final.write_bytes(b"the previous log")
     proc = _start(out)
-    tmp = _wait_for_temporary(proc, out)
+    return out, final, proc, _wait_for_temporary(proc, out)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
+def test_signal_writes_interrupted_log(tmp_path, signum, code):
+    out, final, proc, tmp = _run_over_previous_log(tmp_path)
     assert final.read_bytes() == b"the previous log"  # untouched while the run goes
     proc.send_signal(signum)
     rc, stdout, stderr = _finish(proc)
@@ -93,12 +98,7 @@ def test_signal_writes_interrupted_log(tmp_path, signum, code):
 
 
 def test_sigkill_leaves_previous_file_untouched(tmp_path):
-    out = tmp_path / "out"
-    out.mkdir()
-    final = out / "fig1_tracking.h5"
-    final.write_bytes(b"the previous log")
-    proc = _start(out)
-    tmp = _wait_for_temporary(proc, out)
+    out, final, proc, tmp = _run_over_previous_log(tmp_path)
     proc.send_signal(signal.SIGKILL)
     rc, _, _ = _finish(proc)
     assert rc == -signal.SIGKILL
