@@ -241,14 +241,15 @@ def generate(source: LawSource, names: list[str], n: int, n_aux: int, signal_nam
         "# The loop calls entry(ctx) through its address; see tvblf_cli/laws/abi.py. Safe to delete.",
         "from collections import namedtuple",
         "from numba import carray, cfunc, types",
-        "from tvblf_cli.laws.abi import int_ptr as _iptr, store_tau as _store_tau, check_none as _check_none",
+        "from tvblf_cli.laws.abi import Model, int_ptr as _iptr, store_tau as _store_tau, check_none as _check_none",
         "from tvblf_cli.sim.mjc import float_ptr as _fptr",
-        "from tvblf_cli.laws.source import by_key",
-        f"_control = by_key({source.key!r}).control",
+        "from tvblf_cli.laws.source import by_key, has_key",
+        "# numba's cache index of a law names the entry modules its types came from, and imports them when it is read;",
+        "# such an import, in a process that never loaded this law, must not fail.",
+        f"_control = by_key({source.key!r}).control if has_key({source.key!r}) else None",
         _tuple_def("params", "Params", param_slots),
         _tuple_def("state", "State", state_slots),
         _tuple_def("signals", "Signals", [_Slot(s, "") for s in signal_names]),
-        "Model = namedtuple('Model', ('fn', 'mp', 'dp', 'addrs'))",
         "",
         "@cfunc(types.int64(types.int64), cache=True)",
         "def entry(ctx):",
@@ -290,6 +291,9 @@ def generate(source: LawSource, names: list[str], n: int, n_aux: int, signal_nam
     call = f"_control({', '.join(names)})"
     lines += ["    try:", f"        _out = {call}", "    except Exception:", "        return 1"]
     lines += ["    return _check_none(_out)" if "tau" in names else "    return _store_tau(_out, tau)", ""]
+    # cfunc compiles when the module is imported: only where the law is loaded (see the comment on _control)
+    start = lines.index("@cfunc(types.int64(types.int64), cache=True)")
+    lines[start:] = ["if _control is not None:", *("    " + ln if ln else ln for ln in lines[start:])]
     return "\n".join(lines)
 
 
