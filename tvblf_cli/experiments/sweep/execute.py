@@ -48,6 +48,18 @@ def _sigint_ignored() -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
+QUIET_HOUSEKEEPING = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+"""Dask's periodic housekeeping, slowed for a LocalCluster. The scheduler, the client and every worker's nanny live
+in tvblf's own process; their event-loop ticks (20 ms: they only detect a blocked loop), system monitors (0.5 s:
+the dashboard's plots, which tvblf does not start) and nannies' memory checks (0.1 s) took 0.11 of a core during a
+2-job sweep on 2 cores, a core the workers lacked; with these intervals 0.05-0.06 (docs/performance.md, Sweeps).
+A scheduler given by address keeps its own configuration."""
+
+
 @contextlib.contextmanager
 def dask_client(jobs: int | None = None, scheduler: str | None = None, timeout: float = 20.0) -> Iterator[Any]:
     """A ``distributed.Client``: connected to ``scheduler``, or to a new LocalCluster of ``jobs`` single-threaded
@@ -73,7 +85,7 @@ def dask_client(jobs: int | None = None, scheduler: str | None = None, timeout: 
     # back for the metrics) is a fresh mmap with its page faults: 8-10 % of a run's time measured (docs/
     # performance.md, "Sweeps"). A run's arrays are freed when it ends, so a worker's memory stays near one run's.
     no_trim = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
-    with _sigint_ignored(), dask.config.set(no_trim):
+    with _sigint_ignored(), dask.config.set({**no_trim, **QUIET_HOUSEKEEPING}):
         # No dashboard (it needs bokeh); the scheduler's small HTTP server on a free port, not 8787, so that
         # another Dask cluster on this machine neither blocks nor warns.
         cluster = LocalCluster(n_workers=jobs or default_jobs(), threads_per_worker=1, processes=True,
