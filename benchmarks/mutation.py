@@ -122,9 +122,10 @@ TARGETS: tuple[Target, ...] = (
            ("tests/sim/test_disturbance_windows.py",), k="not run_prints", sample=2,
            note="the printed drag table's test runs a simulation: it is run_summary_print's"),
     Target("run_summary_print", "tvblf_cli/commands/run.py",
-           ("tests/analysis/test_metrics_closed_form.py::test_run_prints_its_summary_numbers",
+           ("tests/commands/test_run_summary.py",
+            "tests/analysis/test_metrics_closed_form.py::test_run_prints_its_summary_numbers",
             "tests/sim/test_disturbance_windows.py::test_run_prints_the_drag_summary_of_its_log"),
-           scope=("_print_summary", "_print_disturbance_windows"), jit=True, sample=3),
+           scope=("_print_summary", "_print_disturbance_windows"), jit=True),
 )
 
 BINARY_KEPT = {"Add": "Sub", "Sub": "Add", "Mul": "Div", "Div": "Mul", "Pow": "Mul", "FloorDiv": "Div",
