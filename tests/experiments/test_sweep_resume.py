@@ -355,13 +355,27 @@ def test_an_internal_error_in_one_run_is_a_failed_row_and_a_traceback_file(tmp_p
 
     monkeypatch.setattr(driver, "run", broken)
     p = _plan(tmp_path)
-    (tmp_path / "runs").mkdir()  # run_sweep makes it before any task
+    # no runs/ folder: run_sweep makes it on the client's disk, a remote worker may not see it
     row = sw.run_task(p.runs[0].task)
     name = p.runs[0].name
     assert row["status"] == "failed"
     assert row["reason"] == f"internal error RuntimeError: a bug (see {name}.error.txt)"
     text = (Path(p.runs[0].task.log_path).parent / f"{name}.error.txt").read_text()
     assert text.startswith("Traceback") and "RuntimeError: a bug" in text
+
+
+def test_an_internal_error_whose_traceback_cannot_be_saved_says_so(tmp_path, monkeypatch):
+    from tvblf_cli.sim import driver
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("a bug")
+
+    monkeypatch.setattr(driver, "run", broken)
+    p = _plan(tmp_path)
+    (tmp_path / "runs").write_text("a file where the runs folder should be")
+    row = sw.run_task(p.runs[0].task)
+    assert row["status"] == "failed"
+    assert row["reason"].startswith("internal error RuntimeError: a bug (traceback not saved: "), row["reason"]
 
 
 def test_the_task_metrics_use_the_sweeps_cut_off(done):

@@ -148,8 +148,14 @@ def run_task(task: Task) -> dict[str, Any]:
                 row.update(status="failed", reason=str(exc))
         except Exception as exc:  # an internal bug in one run must not stop the sweep
             error_file = path.with_name(f"{task.name}.error.txt")
-            error_file.write_text(traceback.format_exc())
-            row.update(status="failed", reason=f"internal error {type(exc).__name__}: {exc} (see {error_file.name})")
+            text = traceback.format_exc()
+            try:  # on a remote worker the runs folder may not exist yet (run_sweep made it on the client's disk)
+                error_file.parent.mkdir(parents=True, exist_ok=True)
+                error_file.write_text(text)
+                see = f"see {error_file.name}"
+            except OSError as write_error:
+                see = f"traceback not saved: {write_error.strerror or write_error}"
+            row.update(status="failed", reason=f"internal error {type(exc).__name__}: {exc} ({see})")
     if row["status"] != "failed":
         try:
             kept = watch.log() if watch is not None else None
