@@ -3,6 +3,9 @@ against the default float64 log of the same run (a second source), read with pla
 
 from __future__ import annotations
 
+import shutil
+import subprocess
+
 import h5py
 import numpy as np
 import pytest
@@ -135,3 +138,19 @@ def test_writer_pads_a_partial_last_chunk_of_a_compressed_log(tmp_path):
         np.testing.assert_array_equal(f["time"][()], block[:, 0])
         np.testing.assert_array_equal(f["a/b"][()], block[:, 1:].astype(np.float32))
         assert f["a/b"].chunks == (10, 2)
+
+
+@pytest.mark.skipif(shutil.which("h5dump") is None, reason="h5dump (Debian's hdf5-tools) is not installed")
+def test_another_hdf5_build_reads_the_small_logs_value_for_value(tmp_path, plain):
+    """MATLAB's h5read wraps its own, older build of the HDF5 C library (1.8/1.10 series). h5dump of Debian's
+    hdf5-tools (1.10.x here, not the 2.x that h5py bundles) is such a build: it must read a float32 + shuffle + deflate
+    log, and its raw dump must be the bytes h5py reads. `.ci/run` does not install it; run locally."""
+    packed = _run(tmp_path, "both", "simulation.log_float32=all", "simulation.log_compression=deflate")
+    want = _datasets(packed)
+    for name in ("time", "state/q", "control/tau", "estimate/n_hat"):
+        raw = tmp_path / "dump.bin"
+        res = subprocess.run(["h5dump", "-d", f"/{name}", "-b", "LE", "-o", str(raw), str(packed)],
+                             capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        got = np.frombuffer(raw.read_bytes(), dtype=want[name].dtype.newbyteorder("<"))
+        np.testing.assert_array_equal(got, want[name].reshape(-1), err_msg=name)
