@@ -7,7 +7,7 @@ import pytest
 
 from tvblf_cli.laws.builtin.tvblf_nn import TvblfNnConfig, barrier_term, prepare
 from tvblf_cli.laws.door import Stepper
-from tvblf_cli.laws.rbf import network_output
+from tvblf_cli.laws.rbf import network_output, network_step
 from tvblf_cli.logs import read_log
 from tvblf_cli.scenario import load_scenario
 from tvblf_cli.sim.driver import run
@@ -54,6 +54,21 @@ def test_network_output_matches_hand_computation():
     before = S[2].copy()
     network_output(S, X, I, 2, 0.4, q, dq, ddq, 0, 0, 0, 0, 0, 0, 0, 0.25, 5.0 * 1e-3, 0.01)
     np.testing.assert_allclose(S[2], before - 5e-3 * (h * 0.25 + 0.01 * before), rtol=1e-14)
+
+
+def test_far_from_every_centre_nothing_is_active_and_nothing_is_learned():
+    """An input 1000 rad from every centre: every Gaussian underflows to exactly 0 (exp(-9.4e6)), so the output is 0,
+    the largest activation h_max is 0 (the signal that tells a user the state is outside the network), and the
+    adaptive step leaves only the sigma-modification's decay: W <- W (1 - gamma dt sigma)."""
+    packed = prepare(TvblfNnConfig(), 7)
+    X, I = packed["X"], packed["I"]
+    S = np.zeros((7, 7))
+    S[4] = np.linspace(-1.0, 1.0, 7)
+    before = S[4].copy()
+    f, h_max, w_norm = network_step(S, X, I, 4, 0.4, 1e3, 1e3, 1e3, 0, 0, 0, 0, 0, 0, 0, 0.25, 5e-3, 0.01)
+    assert f == 0.0 and h_max == 0.0
+    np.testing.assert_allclose(S[4], before * (1 - 5e-3 * 0.01), rtol=1e-15)
+    assert w_norm == pytest.approx(np.linalg.norm(S[4]), rel=1e-15)
 
 
 @pytest.mark.parametrize("kind", ["tvblf_nn", "nn"])
