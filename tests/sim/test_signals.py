@@ -20,8 +20,10 @@ from tvblf_cli.logs import read_log
 from tests.conftest import PAPER
 
 SCENARIO = PAPER / "fig1_tracking.yaml"
-# 600 s of simulated time: minutes of wall time, so the signal always lands mid-run; log_every keeps the file small.
-LONG = ("duration=600", "simulation.log_every=10")
+# An hour of simulated time: 3.6 M steps, ~16 s of wall time here at ~4.5 us a step (600 s were ~3 s, only ~5x the
+# half second the test waits before its signal), so the signal lands mid-run on any machine within ~30x of this one;
+# the run is interrupted, so the test pays only for what it waits. log_every keeps the file small.
+LONG = ("duration=3600", "simulation.log_every=10")
 START_TIMEOUT = 240.0
 """Seconds for the process to build the plant and open its temporary log (a cold numba cache compiles first)."""
 EXIT_TIMEOUT = 120.0
@@ -87,7 +89,7 @@ def test_signal_writes_interrupted_log(tmp_path, signum, code):
     assert log.status == "interrupted"
     assert log.attrs["status_reason"].startswith(f"{signum.name} at t = ")
     steps = log.attrs["steps"]
-    assert 0 < steps < 600_000
+    assert 0 < steps < 3_600_000  # stopped before the end
     # The log ends where the run stopped: the last row is the last logged step before `steps`.
     assert log.attrs["status_time"] == pytest.approx(steps * 0.001, abs=1e-9)
     assert len(log.time) == -(-steps // 10)
