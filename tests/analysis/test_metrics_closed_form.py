@@ -150,6 +150,17 @@ def test_run_summary_numbers_are_over_t_after_and_the_whole_run():
     np.testing.assert_allclose(s0["max_e1"], 1000 * E1, rtol=1e-12)
 
 
+def test_run_summary_window_starts_at_one_second_by_default():
+    """The default `after` is tvblf run's settling second: with e1 doubled for 1 <= t < 2 s, the default window sees
+    the doubled error (a window from 2 s would not)."""
+    log = build()
+    second = (log.time >= 1.0 - 1e-12) & (log.time < 2.0 - 1e-12)
+    log.data["state/q"] = log["state/q"].copy()
+    log.data["state/q"][second] += log["state/q"][second] - log["reference/q"][second]
+    np.testing.assert_allclose(metrics.run_summary(log)["max_e1"], 2 * E1, rtol=1e-12)
+    np.testing.assert_allclose(metrics.run_summary(log, after=2.0)["max_e1"], E1, rtol=1e-12)
+
+
 UNITS = {  # docs/log-format.md
     "time": "s", "state/q": "rad", "state/dq": "rad/s", "state/ddq": "rad/s^2", "reference/q": "rad",
     "reference/dq": "rad/s", "reference/ddq": "rad/s^2", "envelope/lower": "rad", "envelope/upper": "rad",
