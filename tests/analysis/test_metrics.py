@@ -162,3 +162,66 @@ def test_band_use_of_an_asymmetric_band():
                                         "state/q": e[:, None], "envelope/lower": np.full((4, 1), -0.2),
                                         "envelope/upper": np.full((4, 1), 0.1)})
     np.testing.assert_allclose(metrics.band_use(log)[:, 0], [0.5, 0.75, 1.2, 0.0], rtol=1e-12)
+
+
+# --- edges: an empty log, a band used exactly to NEAR_EDGE, learning curves off the origin ------------------------
+
+
+def test_every_metric_of_a_log_with_no_rows_is_nan_per_joint():
+    """docs/metrics.md: a metric with no rows to work on is NaN, still one value per joint."""
+    full = _synthetic_log()
+    empty = RunLog(full.path, full.attrs, {k: v[:0] for k, v in full.data.items()})
+    m = metrics.all_metrics(empty, after=0.0)
+    for name, value in m.items():
+        assert value.shape == (2,), name
+        assert np.all(np.isnan(value)), name
+
+
+def test_a_band_used_exactly_to_near_edge_counts_as_near():
+    """NEAR_EDGE is inclusive (>= 0.9): e1 = 0.9 in a band of 1 above the reference is 0.9 exactly (both binary
+    fractions round the same way, and e1/k_b = 0.9/1.0 is exact), four rows of it are 4 dt near the edge."""
+    log = _synthetic_log()
+    T = len(log.time)
+    qd = log.data["reference/q"] = np.zeros((T, 2))  # so that e1 = q - q_d is q itself, exactly
+    e = np.zeros((T, 2))
+    e[10:14] = 0.9
+    log.data["state/q"] = e
+    log.data["envelope/upper"] = qd + 1.0
+    log.data["envelope/lower"] = qd - 1.0
+    assert np.count_nonzero(metrics.band_use(log) == metrics.NEAR_EDGE) == 8  # 4 rows x 2 joints, exactly 0.9
+    np.testing.assert_allclose(metrics.all_metrics(log)["near_edge_time"], 4 * DT, rtol=1e-12)
+
+
+def _learning_rows(t0: float, duration: float, span: float):
+    """e1 = 0.01 (k + 1) in window k after t0 (RMS 0.01 (k + 1)), n_true = 2, n_hat = 2 - 1/(k + 1): fit 1/(2(k+1))."""
+    t = t0 + np.arange(0.0, duration, DT)
+    k = np.floor((t - t0) / span + 1e-9)
+    e1 = (0.01 * (k + 1))[:, None] * np.ones(2)
+    n_true = np.full((len(t), 2), 2.0)
+    n_hat = n_true - (1.0 / (k + 1))[:, None]
+    return t, e1, n_hat, n_true
+
+
+def test_learning_curve_windows_start_at_the_first_row_not_at_t_0():
+    t, e1, n_hat, n_true = _learning_rows(5.0, 6.0, 2.0)
+    ends, err, fit = metrics.learning_curve(t, e1, n_hat, n_true, 2.0)
+    np.testing.assert_allclose(ends, [7.0, 9.0, 11.0], rtol=1e-12)
+    np.testing.assert_allclose(err, [[0.01] * 2, [0.02] * 2, [0.03] * 2], rtol=1e-12)
+    np.testing.assert_allclose(fit, [[0.5] * 2, [0.25] * 2, [1 / 6] * 2], rtol=1e-12)
+
+
+def test_learning_curve_of_a_window_that_just_fits_counts_it():
+    """6000 rows of 1 ms are exactly three 2 s windows (the last row at 5.999 s plus its step): all three count."""
+    t, e1, n_hat, n_true = _learning_rows(0.0, 6.0, 2.0)
+    assert len(t) == 6000 and len(metrics.learning_curve(t, e1, n_hat, n_true, 2.0)[0]) == 3
+    assert len(metrics.learning_curve(t[:-1], e1[:-1], n_hat[:-1], n_true[:-1], 2.0)[0]) == 2
+
+
+@pytest.mark.parametrize("rows, span", [(0, 2.0), (1, 0.5), (100, 0.0), (100, -1.0)],
+                         ids=["no rows", "one row", "span 0", "negative span"])
+def test_learning_curve_without_a_whole_window_is_empty_with_the_joint_count(rows, span):
+    """No rows, a single row (it spans no time: its step is 0), or a span that is not positive: no window, and the
+    arrays still say how many joints there are."""
+    t, e1, n_hat, n_true = _learning_rows(0.0, 0.2, 0.1)
+    ends, err, fit = metrics.learning_curve(t[:rows], e1[:rows], n_hat[:rows], n_true[:rows], span)
+    assert ends.shape == (0,) and err.shape == (0, 2) and fit.shape == (0, 2)
