@@ -225,3 +225,12 @@ def test_learning_curve_without_a_whole_window_is_empty_with_the_joint_count(row
     t, e1, n_hat, n_true = _learning_rows(0.0, 0.2, 0.1)
     ends, err, fit = metrics.learning_curve(t[:rows], e1[:rows], n_hat[:rows], n_true[:rows], span)
     assert ends.shape == (0,) and err.shape == (0, 2) and fit.shape == (0, 2)
+
+
+def test_a_margin_of_exactly_zero_is_on_the_edge_not_outside():
+    """The envelope is closed: q on its edge (margin 0) satisfies the constraint; only a negative margin violates."""
+    margin = np.zeros((5, 1))
+    margin[3] = -1e-300
+    count, duration = metrics.violation_stats(margin, DT)
+    np.testing.assert_array_equal(count, [1])
+    np.testing.assert_allclose(duration, [DT], rtol=1e-12)

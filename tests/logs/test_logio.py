@@ -39,6 +39,30 @@ def test_writer_streams_blocks_and_renames_at_the_end(tmp_path):
         assert f["a/b"].attrs["units"] == "m"
 
 
+def test_writer_counts_rows_and_zeroes_the_last_chunk_beyond_the_data(tmp_path):
+    """10 rows in chunks of 4: two full chunks and one of 2 rows. `rows` counts every appended row, staged or
+    written, also after finish; the last chunk's 2 unused rows are zero on disk (the staging buffer still holds rows
+    of the previous chunk there: a log must not carry stale rows beyond its extent, and equal content must give equal
+    files whatever came before)."""
+    final = tmp_path / "x.h5"
+    w = LogWriter(final, [("time", 0, "s"), ("a/b", 2, "m")], chunk_rows=4)
+    counts = []
+    for rows in (3, 3, 4):
+        start = w.rows
+        w.append(np.arange(start, start + rows, dtype=float)[:, None] * np.ones(3) + 1.0)
+        counts.append(w.rows)
+    assert counts == [3, 6, 10]
+    w.set_attrs({"schema_version": 1})
+    w.finish()
+    assert w.rows == 10
+    with h5py.File(final) as f:
+        np.testing.assert_array_equal(f["time"][()], np.arange(10.0) + 1.0)
+        np.testing.assert_array_equal(f["a/b"][()], (np.arange(10.0) + 1.0)[:, None] * np.ones(2))
+        _, raw = f["a/b"].id.read_direct_chunk((8, 0))
+        last = np.frombuffer(raw, dtype="<f8").reshape(4, 2)
+        np.testing.assert_array_equal(last, [[9.0, 9.0], [10.0, 10.0], [0.0, 0.0], [0.0, 0.0]])
+
+
 def test_abort_leaves_the_previous_file_untouched(tmp_path):
     final = tmp_path / "x.h5"
     final.write_bytes(b"previous")

@@ -36,7 +36,7 @@ def plain(tmp_path_factory):
 
 
 def test_chunks_tile_the_expected_rows():
-    assert chunk_rows_for(290) == 290 and chunk_rows_for(4096) == 4096
+    assert chunk_rows_for(1) == 1 and chunk_rows_for(290) == 290 and chunk_rows_for(4096) == 4096
     assert chunk_rows_for(4097) == 2049  # two chunks, the second one row short, not 4095
     assert chunk_rows_for(20000) == 4000
     assert chunk_rows_for(None) == 4096
