@@ -572,8 +572,11 @@ def retest_survivors(target: Target, work: Path, src: Path) -> dict:
             with wdb._session_maker.begin() as session:  # cosmic-ray has no API to forget a result
                 session.execute(delete(WorkResultStorage).where(WorkResultStorage.job_id.in_(survived)))
     if survived:
-        subprocess.run([_cosmic_ray(), "exec", str(tdir / "config.toml"), str(db)], cwd=src,
-                       env=_env(src, target), check=True)
+        # the target's current test selection (tests added to it since the session began), the session's timeout
+        cfg = tdir / "config.toml"
+        timeout = float(re.search(r"^timeout = (\S+)$", cfg.read_text(), re.M).group(1))  # type: ignore[union-attr]
+        cfg.write_text(_config(target, src, timeout))
+        subprocess.run([_cosmic_ray(), "exec", str(cfg), str(db)], cwd=src, env=_env(src, target), check=True)
     out = results(db, target)
     (tdir / "results.json").write_text(json.dumps(out, indent=1))
     return out
