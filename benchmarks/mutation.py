@@ -201,6 +201,26 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return (LAW_RAISED if law_status == abi.RAISED else LAW_BAD_RETURN), k, row + row0':
+        "the driver, run_chunk's only caller, passes row0 = 0 (each chunk fills its buffer from row 0): row + row0 = row - row0",
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return NONFINITE_TORQUE, k, row + row0':
+        'as above',
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return MUJOCO_WARNING, k + 1, row + row0':
+        'as above',
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return NONFINITE_STATE, k + 1, row + row0':
+        'as above',
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return OUT_OF_RANGE, k + 1, row + row0':
+        'as above',
+    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return OK, k1, row + row0':
+        'as above',
+    'law_nn:prepare:core/ReplaceFalseWithTrue:P, X, I, _ = pack_network(params, n, beta=np.zeros(n), beta_outside=True, p=1)':
+        'nn has no barrier: its compute never reads P[BETA_OUT], the only thing beta_outside sets',
+    'law_nn:init:core/ReplaceFalseWithTrue:return {"S": pack_network(params, n, beta=np.zeros(n), beta_outside=True, p=1)[3]}':
+        'init keeps only the initial weights (item 3), which beta_outside does not touch',
+    'law_rbf:network_step:core/ReplaceComparisonOperator_Gt_GtE:if gamma_dt >= 0.0:':
+        'differs only at gamma_dt = 0, where the step subtracts 0 x (a finite number): the same weights',
+    'law_rbf:network_step:core/ReplaceComparisonOperator_Gt_GtE:if h >= h_max:':
+        'replacing the maximum by an equal value leaves the maximum unchanged',
     "law_tvblf_nn:pack_network:core/NumberReplacer:P[_BETA_OUT] = 2.0 if beta_outside else 0.0":
         "a flag: compute reads only P[_BETA_OUT] > 0, true for 1 and 2 alike",
     "law_tvblf_nn:pack_network:core/NumberReplacer:P[_BETA_OUT] = 1.0 if beta_outside else -1.0":
