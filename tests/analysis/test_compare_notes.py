@@ -154,3 +154,95 @@ def test_trajectory_text_of_odd_scenarios():
     log = RunLog(Path("x"), {"scenario_yaml": "trajectory: {kind: sinusoid}\n"}, {})
     assert json.loads(cmp._trajectory_text(log)) == {"kind": "sinusoid"}
 
+
+
+def _table_lines(text: str, name_w: int) -> list[str]:
+    return [ln for ln in text.splitlines() if ln.startswith(" " * name_w) or ln.startswith("  a")
+            or ln.startswith("  b") or ln.startswith("    ratio")]
+
+
+def test_the_table_has_a_name_column_and_fixed_right_aligned_columns(base, tmp_path):
+    """The layout people cut and awk: the name column two wider than the longest run label (at least 24), then one
+    right-aligned column per joint, 11 characters (every number fits), on every header, value and ratio line."""
+    long = write(tmp_path / "a_rather_long_scenario_name.h5", joints=False)  # joints joint1..joint7
+    text = cmp.format_table(cmp.compare(base, [long]))
+    name_w = len("a_rather_long_scenario_name [tvblf_nn]") + 2
+    assert name_w > 24
+    table = _table_lines(text, name_w)
+    per_metric = 5  # the header, the baseline's values, the run's own joint names, its values, its ratios
+    assert len(table) == per_metric * len(metrics.METRICS)
+    for ln in table:
+        assert len(ln) == name_w + 11 * 7, ln
+        assert ln[name_w + 10] != " " and ln[name_w + 21] != " ", ln  # right-aligned in their columns
+    short = cmp.format_table(cmp.compare(base, [base]))  # "a [tvblf_nn] (baseline)" + 2 = 25 > the minimum 24
+    assert {len(ln) for ln in _table_lines(short, 25)} == {25 + 11 * 7}
+    import h5py
+
+    pd = write(tmp_path / "b.h5")
+    with h5py.File(pd, "r+") as f:
+        f.attrs["controller"] = "pd"
+    minimum = cmp.format_table(cmp.compare(pd, [pd]))  # "b [pd] (baseline)" + 2 = 19: the minimum 24 holds
+    assert {len(ln) for ln in _table_lines(minimum, 24)} == {24 + 11 * 7}
+
+
+def test_long_joint_names_widen_the_columns_instead_of_running_together(base, tmp_path):
+    """URDF arms name their joints e.g. panda_joint1 (12 characters): every column becomes 2 wider than the longest
+    name, so each name and value stays a separate word."""
+    import h5py
+
+    panda = write(tmp_path / "b.h5")
+    with h5py.File(panda, "r+") as f:
+        f.attrs["joint_names"] = json.dumps([f"panda_joint{i}" for i in range(1, 8)])
+    text = cmp.format_table(cmp.compare(base, [panda]))
+    own = [ln for ln in text.splitlines() if ln.split() == [f"panda_joint{i}" for i in range(1, 8)]]
+    assert len(own) == len(metrics.METRICS) and all(len(ln) == 25 + 14 * 7 for ln in own)
+
+
+def test_a_run_of_another_arm_prints_its_own_joint_names_above_its_values(base, tmp_path):
+    b = write(tmp_path / "b.h5")  # joint names b1..b7, none shared with the baseline's a1..a7
+    lines = cmp.format_table(cmp.compare(base, [b])).splitlines()
+    own = [i for i, ln in enumerate(lines) if ln.split() == [f"b{j}" for j in range(1, 8)]]
+    assert len(own) == len(metrics.METRICS)
+    assert all(lines[i + 1].lstrip().startswith("b [tvblf_nn]") for i in own)
+    same = cmp.format_table(cmp.compare(base, [base])).splitlines()
+    headers = [ln for ln in same if ln.split() == [f"a{j}" for j in range(1, 8)]]
+    assert len(headers) == len(metrics.METRICS)  # one per metric: the run's joints are the baseline's
+
+
+def test_a_joint_the_baseline_lacks_has_no_ratio(base, tmp_path):
+    import h5py
+
+    odd = write(tmp_path / "odd.h5")
+    with h5py.File(odd, "r+") as f:
+        f.attrs["joint_names"] = json.dumps([f"a{i}" for i in range(1, 7)] + ["extra"])
+    run = cmp.compare(base, [odd]).runs[1]
+    ratio = run.ratio["rms_e1"]
+    assert math.isnan(ratio[6])
+    assert all(r == pytest.approx(1.0, rel=1e-12) for r in ratio[:6])
+
+
+def test_a_common_span_that_ends_exactly_at_after_is_not_early(base, tmp_path):
+    """The window t >= after then holds one row: metrics come from it, and no 'stopped early' note."""
+    until_one = write(tmp_path / "one_second.h5", rows=slice(0, 1001))  # t = 0 .. 1.000 s
+    result = cmp.compare(base, [until_one], after=1.0)
+    assert result.span == (0.0, 1.0)
+    assert not any("before --after" in n for n in result.notes)
+    assert math.isfinite(result.runs[1].metrics["rms_e1"][0])
+    early = cmp.compare(base, [write(tmp_path / "short.h5", rows=slice(0, 1000))], after=1.0)
+    assert any("before --after 1 s" in n for n in early.notes)
+
+
+def test_spans_that_differ_by_a_few_nanoseconds_are_reported(base, tmp_path):
+    """Starts compared to 1 ns: 3 ns apart is a different span (the note), 0.3 ns is the same."""
+    import h5py
+
+    for shift, noted in ((3e-9, True), (3e-10, False)):
+        late = write(tmp_path / f"late{shift:g}.h5")
+        with h5py.File(late, "r+") as f:
+            f["time"][0] = shift
+        notes = cmp.compare(base, [late]).notes
+        assert any("different time spans" in n for n in notes) is noted, (shift, notes)
+
+
+def test_numbers_switch_to_scientific_at_ten_thousand():
+    assert [cmp._fmt(v) for v in (1e-2, 9999.4, 1e4, -1e4)] == ["0.01", "9999", "1.000e+04", "-1.000e+04"]

@@ -63,6 +63,29 @@ def test_writer_counts_rows_and_zeroes_the_last_chunk_beyond_the_data(tmp_path):
         np.testing.assert_array_equal(last, [[9.0, 9.0], [10.0, 10.0], [0.0, 0.0], [0.0, 0.0]])
 
 
+def test_sinks_see_every_row_once_in_order_as_staged(tmp_path):
+    """What the streamed summary and the sweep's kept rows rely on: each staged row reaches every sink exactly once,
+    in order, in float64, across chunk boundaries and blocks of any size."""
+    seen: list[list[float]] = []
+    spans: list[tuple[int, int]] = []
+
+    def sink(views, r0, r1):
+        spans.append((r0, r1))
+        seen.extend(views["a/b"][r0:r1, 0].tolist())
+        assert views["time"].dtype == np.float64
+
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s"), ("a/b", 2, "m")], chunk_rows=4, float32=("a/b",))
+    other: list[int] = []
+    w.add_sink(lambda views, r0, r1: other.append(r1 - r0))
+    w.add_sink(sink)
+    values = np.arange(11, dtype=float) + 0.1  # float32 storage must not reach the sinks: 0.1 is not a float32
+    for block in (values[:3], values[3:9], values[9:]):
+        w.append(block[:, None] * np.ones(3))
+    w.finish()
+    assert seen == values.tolist()
+    assert sum(other) == 11 and all(0 <= a < b <= 4 for a, b in spans)
+
+
 def test_abort_leaves_the_previous_file_untouched(tmp_path):
     final = tmp_path / "x.h5"
     final.write_bytes(b"previous")

@@ -227,7 +227,9 @@ def format_table(cmp: Comparison) -> str:
     labels = [f"{r.scenario} [{r.controller}]" for r in cmp.runs]
     labels[0] += " (baseline)"
     name_w = max(24, max(len(s) for s in labels) + 2)
-    col_w = 11
+    # 11 characters hold every number _fmt writes ("-1.234e+04"); a longer joint name ("panda_joint1") widens every
+    # column, so that names never run into each other
+    col_w = max(11, 2 + max(len(j) for r in cmp.runs for j in (r.joints or cmp.joints)))
     lines = [f"baseline: {cmp.runs[0].file}"]
     for r in cmp.runs[1:]:
         lines.append(f"run:      {r.file}")
