@@ -201,6 +201,12 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'logs_writer:_shuffle_deflate:core/NumberReplacer:shuffled = np.ascontiguousarray(chunk.reshape(- 2).view(np.uint8).reshape(-1, size).T)':
+        'numpy takes any negative size as the one unknown dimension: reshape(-2) is reshape(-1)',
+    'compare:_fmt:core/NumberReplacer:return "nan" if math.isnan(v) else ("inf" if v > 1 else "-inf")':
+        'v is +-inf in this branch (not finite, not NaN): v > 1 and v > 0 agree',
+    'compare:_fmt:core/NumberReplacer:return "nan" if math.isnan(v) else ("inf" if v > -1 else "-inf")':
+        'as above',
     'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return (LAW_RAISED if law_status == abi.RAISED else LAW_BAD_RETURN), k, row + row0':
         "the driver, run_chunk's only caller, passes row0 = 0 (each chunk fills its buffer from row 0): row + row0 = row - row0",
     'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return NONFINITE_TORQUE, k, row + row0':
