@@ -198,8 +198,10 @@ def test_claims_schema_limits():
     from tvblf_cli.analysis.claims import RunSpec
 
     with pytest.raises(ValidationError):
-        _one({"kind": "threshold", "run": "r", "metric": "m", "op": "<", "value": 1, "joints": [8]})  # 7 joints
-    assert _one({"kind": "threshold", "run": "r", "metric": "m", "op": "<", "value": 1, "joints": [7]})
+        _one({"kind": "threshold", "run": "r", "metric": "m", "op": "<", "value": 1, "joints": [0]})  # 1-based
+    # any arm: the schema takes joint 8; the run's own joint count is checked when the claim is judged
+    # (tests/analysis/test_claims_schema.py)
+    assert _one({"kind": "threshold", "run": "r", "metric": "m", "op": "<", "value": 1, "joints": [8]})
     with pytest.raises(ValidationError):
         _one({"kind": "similar", "runs": ["a", "b", "c"], "metric": "m", "rel_tol": 0.1})
     assert RunSpec(scenario="x.yaml", quick_duration=0.5).quick_duration == 0.5

@@ -90,7 +90,9 @@ class Window(StrictModel):
 class _CriterionBase(StrictModel):
     metric: str = Field(description="A key of tvblf_cli.analysis.metrics.all_metrics")
     window: Window = Field(default_factory=Window)
-    joints: Union[Literal["all"], list[Annotated[int, Field(ge=1, le=7)]]] = "all"
+    joints: Union[Literal["all"], list[Annotated[int, Field(ge=1)]]] = Field(
+        default="all", description="1-based joint numbers of the run's arm, or all (checked against the arm when "
+        "the claim is judged)")
     require: Literal["all", "any", "max", "mean"] = "all"
 
 
@@ -294,9 +296,12 @@ class ClaimResult:
 MetricFn = Callable[[RunLog, float, float | None], dict[str, np.ndarray]]
 
 
-def _select(values: np.ndarray, joints: Any) -> np.ndarray:
+def _select(values: np.ndarray, joints: Any, run: str = "") -> np.ndarray:
     if joints == "all":
         return values
+    beyond = [j for j in joints if j > len(values)]
+    if beyond:
+        raise ScenarioError(f"a criterion selects joint {beyond[0]}, but run {run!r} has {len(values)} joints")
     return values[[j - 1 for j in joints]]
 
 
@@ -327,10 +332,10 @@ def evaluate(claim: Claim, metric_of: Callable[[str, str, Window], np.ndarray],
         where = f"{_joint_label(c.joints)}, {win}"
         agg = c.require in ("max", "mean")
         if isinstance(c, Threshold):
-            v = _select(metric_of(c.run, c.metric, c.window), c.joints)
+            v = _select(metric_of(c.run, c.metric, c.window), c.joints, c.run)
             name = c.metric
             if c.per is not None:
-                v = v / _select(metric_of(c.run, c.per, c.window), c.joints)
+                v = v / _select(metric_of(c.run, c.per, c.window), c.joints, c.run)
                 name = f"{c.metric}/{c.per}"
             op = _OPS[c.op]
             if agg:
@@ -341,9 +346,9 @@ def evaluate(claim: Claim, metric_of: Callable[[str, str, Window], np.ndarray],
             text = f"{name}({c.run}) {c.op} {c.value:g} [{c.require} of {where}]"
             measured = {c.run: v.tolist()}
         elif isinstance(c, Ordering):
-            lo = _select(metric_of(c.lower, c.metric, c.window), c.joints)
+            lo = _select(metric_of(c.lower, c.metric, c.window), c.joints, c.lower)
             hi_win = c.higher_window or c.window
-            hi = _select(metric_of(c.higher, c.metric, hi_win), c.joints)
+            hi = _select(metric_of(c.higher, c.metric, hi_win), c.joints, c.higher)
             if agg:
                 red = np.max if c.require == "max" else np.mean
                 ratio = float(red(lo) / red(hi)) if red(hi) != 0 else float("inf")
@@ -359,8 +364,8 @@ def evaluate(claim: Claim, metric_of: Callable[[str, str, Window], np.ndarray],
                         f"[{c.require} of {_joint_label(c.joints)}]")
                 measured = {f"{c.lower} {win}": lo.tolist(), f"{c.higher} {hw}": hi.tolist()}
         else:
-            a = _select(metric_of(c.runs[0], c.metric, c.window), c.joints)
-            b = _select(metric_of(c.runs[1], c.metric, c.window), c.joints)
+            a = _select(metric_of(c.runs[0], c.metric, c.window), c.joints, c.runs[0])
+            b = _select(metric_of(c.runs[1], c.metric, c.window), c.joints, c.runs[1])
             if agg:
                 red = np.max if c.require == "max" else np.mean
                 dev = float(abs(red(a) / red(b) - 1.0))
