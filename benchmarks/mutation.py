@@ -202,6 +202,8 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'run_summary_print:_print_summary:core/ReplaceAndWithOr:assert result is not None or summary is not None':
+        'the caller prints only once watch.result is set (end), and begin, which sets summary, always runs before end',
     'logs_writer:_shuffle_deflate:core/NumberReplacer:shuffled = np.ascontiguousarray(chunk.reshape(- 2).view(np.uint8).reshape(-1, size).T)':
         'numpy takes any negative size as the one unknown dimension: reshape(-2) is reshape(-1)',
     'compare:_fmt:core/NumberReplacer:return "nan" if math.isnan(v) else ("inf" if v > 1 else "-inf")':

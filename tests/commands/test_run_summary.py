@@ -134,6 +134,35 @@ def test_a_one_row_log_is_summarised(capsys):
     assert "(1 rows, t = 0..0 s" in out
 
 
+def test_a_long_path_and_a_reason_with_brackets_print_as_one_line_each_verbatim(capsys):
+    _, views = _two_joint_run()
+    path = "out/" + "a_very_long_folder_name/" * 6 + "run[1].h5"
+    _print_summary(_watch(views, {}, path=path, status="failed", reason="IndexError: index [/7] is out of bounds"))
+    lines = capsys.readouterr().out.splitlines()
+    assert f"log: {Path(path)}  (5 rows, t = 0..2 s, wall 1.23 s)" in lines
+    assert lines[-1] == "reason: IndexError: index [/7] is out of bounds"
+
+
+def test_the_tables_fit_the_110_columns_they_are_drawn_in(capsys):
+    """The console is 110 wide: the run table (5 columns) and the disturbance tables must fit, so no cell wraps."""
+    t, views = _two_joint_run()
+    _print_summary(_watch(views, {"scenario_name": "demo", "controller": "tvblf_nn",
+                                  "joint_names": json.dumps(["a_long_joint_name_1", "a_long_joint_name_2"])}))
+    table = [ln for ln in capsys.readouterr().out.splitlines() if "│" in ln or "━" in ln or "─" in ln]
+    assert table and max(len(ln) for ln in table) <= 110
+    assert sum("a_long_joint_name_" in ln for ln in table) == 2  # each on one line, not wrapped
+
+
+def test_window_table_joints_left_values_right():
+    c = _Console()
+    _print_disturbance_windows(c, [_window(4.5, [0.25, 0.5])], ["j1", "j2"], 1.0)
+    row = next(ln for ln in c.text().splitlines() if ln.startswith("│ j1"))
+    cells = row.split("│")[1:-1]
+    assert cells[0].startswith(" j1 ") and cells[0].rstrip() == " j1"  # left-justified
+    assert all(cell.endswith(" ") and cell[-2] != " " for cell in cells[1:]), cells  # right-justified
+    assert cells[1].startswith("   ") and cells[4].startswith("   ")  # (where the header is wider than the value)
+
+
 class _Console:
     def __init__(self):
         from rich.console import Console

@@ -115,9 +115,13 @@ def _print_summary(watch: "SummaryWatch") -> None:
     console = Console(width=110)
     console.print(table)
     _print_disturbance_windows(console, windows, joints, after)
-    console.print(f"log: {path}  ({summary.rows} rows, t = 0..{summary.t_last:g} s, wall {result.wall_time_s:.2f} s)")
+    # One line each, as written: a long path is not wrapped at the console's width (it stays one piece to copy), and
+    # brackets in a path or in a law's error message are text, not rich markup.
+    plain = {"soft_wrap": True, "markup": False, "highlight": False}
+    console.print(f"log: {path}  ({summary.rows} rows, t = 0..{summary.t_last:g} s, wall {result.wall_time_s:.2f} s)",
+                  **plain)
     if result.reason:
-        console.print(f"reason: {result.reason}")
+        console.print(f"reason: {result.reason}", **plain)
 
 
 def _print_disturbance_windows(console: object, windows: list[Any], joints: list[str], settle: float) -> None:
