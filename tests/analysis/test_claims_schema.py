@@ -112,3 +112,15 @@ def test_fraction_windows_in_words_before_the_duration_is_known(window, words):
 def test_fraction_windows_in_seconds_once_the_duration_is_known():
     assert Window.model_validate({"start_fraction": 0.25, "end_fraction": 0.5}).text(8.0) == "t in [2, 4] s"
     assert Window.model_validate({"start": 1.5}).text() == "t in [1.5, end] s"
+
+
+def test_an_ordering_without_a_factor_means_plainly_lower():
+    """factor defaults to 1: lower < 1 x higher."""
+    data = _file()
+    data["claims"][0]["criteria"] = [{"kind": "ordering", "lower": "a", "higher": "b", "metric": "rms_e1"}]
+    claim = ClaimsFile.model_validate(data).claims[0]
+    assert claim.criteria[0].factor == 1.0
+    values = {"a": np.full(7, 1.0), "b": np.full(7, 1.5)}
+    assert evaluate(claim, lambda run, metric, window: values[run]).verdict == "reproduced"
+    values = {"a": np.full(7, 1.5), "b": np.full(7, 1.0)}
+    assert evaluate(claim, lambda run, metric, window: values[run]).verdict == "not_reproduced"
