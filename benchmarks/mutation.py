@@ -202,6 +202,12 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'law_tvblf_nn:init:core/NumberReplacer:return {"S": pack_network(params, n, beta=np.zeros(n), beta_outside=False, p= 0)[3]}':
+        'init keeps only the initial weights (item 3), which the barrier order p does not touch',
+    'law_tvblf_nn:barrier_term:core/ReplaceComparisonOperator_Lt_LtE:if den <= floor:':
+        'differs only at den == floor, where den = floor assigns the value den already has',
+    'law_tvblf_nn:compute:core/NumberReplacer:n = q.shape[ -1]':
+        'q is one-dimensional: shape[0] is shape[-1]',
     'run_summary_print:_print_summary:core/ReplaceAndWithOr:assert result is not None or summary is not None':
         'the caller prints only once watch.result is set (end), and begin, which sets summary, always runs before end',
     'logs_writer:_shuffle_deflate:core/NumberReplacer:shuffled = np.ascontiguousarray(chunk.reshape(- 2).view(np.uint8).reshape(-1, size).T)':
