@@ -121,7 +121,8 @@ TARGETS: tuple[Target, ...] = (
             "tests/logs/test_storage.py"),
            k=LEAN_LOGS_K, jit=True, sample=3),
     Target("logs_reader", "tvblf_cli/logs/reader.py",
-           ("tests/logs/test_corrupt_logs.py", "tests/logs/test_logio.py"), k=LEAN_LOGS_K, jit=True, sample=2),
+           ("tests/logs/test_corrupt_logs.py", "tests/logs/test_logio.py", "tests/logs/test_storage.py"), k=LEAN_LOGS_K,
+           jit=True, sample=2),
     Target("sweep_task", "tvblf_cli/experiments/sweep/task.py", ("tests/experiments/test_sweep_resume.py",),
            jit=True, note="run_task: run or reuse (the resume), and a run's metrics"),
     Target("sweep_summary", "tvblf_cli/experiments/sweep/summary.py", ("tests/experiments/test_sweep_resume.py",),
@@ -202,6 +203,8 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'logs_reader:_check_shapes:core/NumberReplacer:joints = collections.Counter(columns.values()).most_common( 2)[0][0]':
+        'most_common(k)[0] is the most common value for any k >= 1',
     'law_tvblf_nn:init:core/NumberReplacer:return {"S": pack_network(params, n, beta=np.zeros(n), beta_outside=False, p= 0)[3]}':
         'init keeps only the initial weights (item 3), which the barrier order p does not touch',
     'law_tvblf_nn:barrier_term:core/ReplaceComparisonOperator_Lt_LtE:if den <= floor:':

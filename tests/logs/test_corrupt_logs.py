@@ -71,6 +71,12 @@ CASES = {
                         "dataset 'control/tau' has units 'N'; expected 'N m'"),
     "time_units_ms": (lambda f: f["time"].attrs.__setitem__("units", "ms"),
                       "dataset 'time' has units 'ms'; expected 's'"),
+    # the root attributes a log must carry (docs/log-format.md; schema_version's absence means "not a tvblf log")
+    "no_scenario_name": (lambda f: f.attrs.__delitem__("scenario_name"), "attribute 'scenario_name' is missing"),
+    "no_scenario_yaml": (lambda f: f.attrs.__delitem__("scenario_yaml"),  # with schema_version, what marks a log
+                         "HDF5 file but not a tvblf run log (no schema_version/scenario_yaml attributes)"),
+    "no_status": (lambda f: f.attrs.__delitem__("status"), "attribute 'status' is missing"),
+    "no_controller": (lambda f: f.attrs.__delitem__("controller"), "attribute 'controller' is missing"),
 }
 
 
