@@ -203,6 +203,12 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'law_rbf:network_step:core/NumberReplacer:h_max = -1.0':
+        'every activation h is >= 0 and a network has at least one node (the schema refuses none): the maximum over the nodes is the same from any start <= 0',
+    'metrics:learning_curve:core/NumberReplacer:return (np.array(ends), np.array(err).reshape(-1, n), np.array(fit).reshape(- 2, n))':
+        'numpy takes any negative size as the one unknown dimension: reshape(-2, n) is reshape(-1, n)',
+    'metrics:all_metrics:core/NumberReplacer:"near_edge_time": np.sum(use >= NEAR_EDGE, axis=0) * dt if use.shape[ 1] else np.full(n, np.nan),':
+        'with fewer than two rows the row spacing dt is NaN, so sum * dt is NaN on either branch',
     'logs_reader:_check_shapes:core/NumberReplacer:joints = collections.Counter(columns.values()).most_common( 2)[0][0]':
         'most_common(k)[0] is the most common value for any k >= 1',
     'law_tvblf_nn:init:core/NumberReplacer:return {"S": pack_network(params, n, beta=np.zeros(n), beta_outside=False, p= 0)[3]}':

@@ -234,3 +234,14 @@ def test_a_margin_of_exactly_zero_is_on_the_edge_not_outside():
     count, duration = metrics.violation_stats(margin, DT)
     np.testing.assert_array_equal(count, [1])
     np.testing.assert_allclose(duration, [DT], rtol=1e-12)
+
+
+def test_band_use_on_the_reference_is_zero_even_where_one_side_of_the_band_is_empty():
+    """e1 = 0 uses none of the band. With the reference on the lower edge (k_a = 0) the side below is empty; the
+    zero error still reads 0 (e1 / k_b), not 0 / 0."""
+    log = _synthetic_log(T=3)
+    qd = log.data["reference/q"] = np.zeros((3, 2))
+    log.data["state/q"] = qd.copy()
+    log.data["envelope/lower"] = qd.copy()  # k_a = 0
+    log.data["envelope/upper"] = qd + 1.0
+    np.testing.assert_array_equal(metrics.band_use(log), np.zeros((3, 2)))

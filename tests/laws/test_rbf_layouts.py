@@ -169,3 +169,16 @@ def test_logged_largest_activation_matches_the_geometry(tmp_path):
     assert h.min() >= floor - 1e-3 and h.max() <= 1.0
     printed = run(load_scenario(FIG1, ["duration=1"]), tmp_path)
     assert read_log(printed.path)["controller/h_max"].max() <= np.exp(-(2 / 3) / 0.32) + 1e-3
+
+
+@pytest.mark.parametrize("layout, build", [
+    ({"kind": "grid", "ranges": [[-1.0, 1.0], [0.0, 2.0]], "nodes": [3, 2]}, "grid_centers"),
+    ({"kind": "random", "ranges": [[-1.0, 1.0], [0.0, 2.0]], "nodes": 6, "seed": 4}, "random_centers"),
+], ids=["grid", "random"])
+def test_a_network_spec_places_its_centres_by_its_layout(layout, build):
+    """The `centers:` of a network spec, grid or random, become exactly that layout's centres."""
+    from tvblf_cli.laws.rbf import RbfSpec
+
+    spec = RbfSpec.model_validate({"centers": layout, "inputs": ["q", "dq"], "width": 0.5})
+    model = L.GridLayout if layout["kind"] == "grid" else L.RandomLayout
+    np.testing.assert_array_equal(spec.centers_matrix(), getattr(L, build)(model(**layout)))
