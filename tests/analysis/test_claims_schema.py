@@ -124,3 +124,34 @@ def test_an_ordering_without_a_factor_means_plainly_lower():
     assert evaluate(claim, lambda run, metric, window: values[run]).verdict == "reproduced"
     values = {"a": np.full(7, 1.5), "b": np.full(7, 1.0)}
     assert evaluate(claim, lambda run, metric, window: values[run]).verdict == "not_reproduced"
+
+
+def test_a_window_from_the_start_of_the_run_says_0_percent():
+    assert Window.model_validate({"start_fraction": 0.0, "end_fraction": 0.5}).text() == "t in [0 %, 50 %] of the run"
+
+
+@pytest.mark.parametrize("short, other", [("a", "b"), ("b", "a")])
+def test_a_similar_criterion_names_the_run_whose_arm_lacks_the_joint(short, other):
+    data = _file()
+    data["claims"][0]["criteria"] = [{"kind": "similar", "runs": ["a", "b"], "metric": "rms_e1", "rel_tol": 0.1,
+                                      "joints": [9]}]
+    claim = ClaimsFile.model_validate(data).claims[0]
+    joints = {short: 7, other: 9}
+    with pytest.raises(ScenarioError, match=f"but run '{short}' has 7 joints$"):
+        evaluate(claim, lambda run, metric, window: np.ones(joints[run]))
+
+
+def test_the_claims_yaml_keeps_the_results_order():
+    import yaml
+
+    from tvblf_cli.analysis.claims import dump_claims_json, yaml_text
+
+    data = _file()
+    data["claims"][0]["criteria"] = data["claims"][0]["criteria"][:1]
+    result = evaluate(ClaimsFile.model_validate(data).claims[0], lambda run, metric, window: np.zeros(7))
+    doc = dump_claims_json([result])
+    assert yaml.safe_load(yaml_text([result])) == doc
+    first = doc[0] if isinstance(doc, list) else next(iter(doc.values()))
+    loaded = yaml.safe_load(yaml_text([result]))
+    loaded_first = loaded[0] if isinstance(loaded, list) else next(iter(loaded.values()))
+    assert list(loaded_first) == list(first) and list(first) != sorted(first)

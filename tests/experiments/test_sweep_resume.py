@@ -422,3 +422,25 @@ def test_a_log_that_cannot_be_read_or_measured_is_a_failed_row(fresh, monkeypatc
     assert row["status"] == "failed" and row["reason"] == "metrics failed: ValueError: cannot cope"
     # the time a task took: positive and, for a reused 0.2 s run, far below a minute on any machine
     assert 0 < row["task_time_s"] < 60
+
+
+@pytest.mark.parametrize("keep_bytes, reads_back", [(256 * 2**20, False), (1000, True)],
+                         ids=["kept in memory", "too large: read back"])
+def test_a_task_keeps_its_metric_rows_only_when_they_fit(tmp_path, monkeypatch, keep_bytes, reads_back):
+    """A 0.2 s run's twelve metric datasets are ~0.2 MB: kept in memory under the 256 MB bound, read back from the
+    log when the bound is below them (1000 bytes); the metrics are the same either way (the log's)."""
+    from tvblf_cli.analysis.metrics import all_metrics
+    from tvblf_cli.experiments.sweep import task as task_module
+    from tvblf_cli.logs import read_log
+
+    calls = []
+    real = task_module._read_log_retrying
+    monkeypatch.setattr(task_module, "KEEP_BYTES", keep_bytes)
+    monkeypatch.setattr(task_module, "_read_log_retrying", lambda path, *a: calls.append(path) or real(path, *a))
+    p = _plan(tmp_path)
+    row = sw.run_task(p.runs[0].task)
+    assert row["status"] == "completed"
+    assert bool(calls) is reads_back
+    want = all_metrics(read_log(p.runs[0].task.log_path), after=p.runs[0].task.after,
+                       cutoff_hz=p.runs[0].task.cutoff_hz)["rms_e1"]
+    assert row["metrics"]["rms_e1"] == [float(x) for x in want]
