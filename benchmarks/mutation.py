@@ -124,7 +124,7 @@ TARGETS: tuple[Target, ...] = (
            ("tests/logs/test_corrupt_logs.py", "tests/logs/test_logio.py", "tests/logs/test_storage.py"), k=LEAN_LOGS_K,
            jit=True, sample=2),
     Target("sweep_task", "tvblf_cli/experiments/sweep/task.py", ("tests/experiments/test_sweep_resume.py",),
-           jit=True, note="run_task: run or reuse (the resume), and a run's metrics"),
+           jit=True, sample=2, note="run_task: run or reuse (the resume), and a run's metrics"),
     Target("sweep_summary", "tvblf_cli/experiments/sweep/summary.py", ("tests/experiments/test_sweep_resume.py",),
            k="summary or aggregates or infinities", sample=2),
     Target("disturbance_windows", "tvblf_cli/sim/disturbances/windows.py",
