@@ -143,6 +143,18 @@ def test_a_long_path_and_a_reason_with_brackets_print_as_one_line_each_verbatim(
     assert lines[-1] == "reason: IndexError: index [/7] is out of bounds"
 
 
+def test_on_a_colour_terminal_the_log_line_stays_plain_text(capsys, monkeypatch):
+    """rich colours numbers and paths it recognises when it writes to a terminal (FORCE_COLOR makes it think so): the
+    log and reason lines are printed without that, so a path pasted from the terminal is exactly the file's."""
+    monkeypatch.setenv("FORCE_COLOR", "1")
+    _, views = _two_joint_run()
+    _print_summary(_watch(views, {}, path="out/run 7.h5", reason="stopped at t = 2 s"))
+    out = capsys.readouterr().out
+    assert "\x1b[" in out  # the tables are styled: the terminal is believed
+    lines = [ln for ln in out.splitlines() if ln.startswith(("log: ", "reason: "))]
+    assert len(lines) == 2 and not any("\x1b[" in ln for ln in lines), lines
+
+
 def test_the_tables_fit_the_110_columns_they_are_drawn_in(capsys):
     """The console is 110 wide: the run table (5 columns) and the disturbance tables must fit, so no cell wraps."""
     t, views = _two_joint_run()
