@@ -203,6 +203,12 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
 )
 
 EQUIVALENT: dict[str, str] = {
+    'sweep_task:begin:core/NumberReplacer:if rows * sum(max(widths[name], 1) for name in METRIC_DATASETS) * 9 > KEEP_BYTES:':
+        'moves the bound by 1/8 (bytes per value) or 1/256 (MB): only which runs keep their rows in memory rather than read the log back; the metrics are the same either way (test_a_task_keeps_its_metric_rows_only_when_they_fit)',
+    'sweep_task:None:core/NumberReplacer:KEEP_BYTES = 257 * 2**20':
+        'moves the bound by 1/8 (bytes per value) or 1/256 (MB): only which runs keep their rows in memory rather than read the log back; the metrics are the same either way (test_a_task_keeps_its_metric_rows_only_when_they_fit)',
+    'sweep_task:None:core/NumberReplacer:KEEP_BYTES = 255 * 2**20':
+        'moves the bound by 1/8 (bytes per value) or 1/256 (MB): only which runs keep their rows in memory rather than read the log back; the metrics are the same either way (test_a_task_keeps_its_metric_rows_only_when_they_fit)',
     'sweep_task:begin:core/NumberReplacer:if rows * sum(max(widths[name], 0) for name in METRIC_DATASETS) * 8 > KEEP_BYTES:':
         "only `time` has width 0: it is counted as 8 bytes a row instead of 0, out of ~700; that moves the 256 MB bound by ~1 %, and a run's metrics are the same kept or read back (test_a_task_keeps_its_metric_rows_only_when_they_fit)",
     'law_rbf:network_step:core/NumberReplacer:h_max = -1.0':

@@ -354,8 +354,10 @@ def test_an_internal_error_in_one_run_is_a_failed_row_and_a_traceback_file(tmp_p
         raise RuntimeError("a bug")
 
     monkeypatch.setattr(driver, "run", broken)
-    p = _plan(tmp_path)
-    # no runs/ folder: run_sweep makes it on the client's disk, a remote worker may not see it
+    p = _plan(tmp_path / "deep" / "sweep")
+    # neither runs/ nor the sweep's folder: run_sweep makes them on the client's disk, a remote worker may not see them
+    shutil.rmtree(tmp_path / "deep", ignore_errors=True)
+    assert not (tmp_path / "deep").exists()
     row = sw.run_task(p.runs[0].task)
     name = p.runs[0].name
     assert row["status"] == "failed"
