@@ -426,18 +426,19 @@ def test_a_log_that_cannot_be_read_or_measured_is_a_failed_row(fresh, monkeypatc
     assert 0 < row["task_time_s"] < 60
 
 
-@pytest.mark.parametrize("keep_bytes, reads_back", [(256 * 2**20, False), (1000, True)],
+@pytest.mark.parametrize("keep_bytes, reads_back", [(None, False), (1000, True)],
                          ids=["kept in memory", "too large: read back"])
 def test_a_task_keeps_its_metric_rows_only_when_they_fit(tmp_path, monkeypatch, keep_bytes, reads_back):
-    """A 0.2 s run's twelve metric datasets are ~0.2 MB: kept in memory under the 256 MB bound, read back from the
-    log when the bound is below them (1000 bytes); the metrics are the same either way (the log's)."""
+    """A 0.2 s run's twelve metric datasets are ~0.2 MB: kept in memory under the documented 256 MB bound, read back
+    from the log when the bound is below them (1000 bytes); the metrics are the same either way (the log's)."""
     from tvblf_cli.analysis.metrics import all_metrics
     from tvblf_cli.experiments.sweep import task as task_module
     from tvblf_cli.logs import read_log
 
     calls = []
     real = task_module._read_log_retrying
-    monkeypatch.setattr(task_module, "KEEP_BYTES", keep_bytes)
+    if keep_bytes is not None:
+        monkeypatch.setattr(task_module, "KEEP_BYTES", keep_bytes)
     monkeypatch.setattr(task_module, "_read_log_retrying", lambda path, *a: calls.append(path) or real(path, *a))
     p = _plan(tmp_path)
     row = sw.run_task(p.runs[0].task)
@@ -446,3 +447,34 @@ def test_a_task_keeps_its_metric_rows_only_when_they_fit(tmp_path, monkeypatch, 
     want = all_metrics(read_log(p.runs[0].task.log_path), after=p.runs[0].task.after,
                        cutoff_hz=p.runs[0].task.cutoff_hz)["rms_e1"]
     assert row["metrics"]["rms_e1"] == [float(x) for x in want]
+
+
+@pytest.mark.parametrize("rows, kept", [(2**20, True), (2**20 + 1, False)], ids=["at the bound", "one row over"])
+def test_the_keep_in_memory_bound_is_256_mib(monkeypatch, rows, kept):
+    """docs/sweeps.md: runs whose metric datasets would pass 256 MB (2^28 bytes) read them back instead (a worker's
+    peak memory). 32 float64 values a row (time counted as one), so 2^20 rows are exactly 2^28 bytes. (The kept
+    buffers are np.zeros: allocated, not touched, so the test does not use that memory.)"""
+    from types import SimpleNamespace
+
+    from tvblf_cli.analysis.metrics import METRIC_DATASETS
+    from tvblf_cli.experiments.sweep import task as task_module
+    from tvblf_cli.sim import driver
+
+    widths = {name: 1 for name in METRIC_DATASETS}
+    widths["time"] = 0
+    widths["state/q"] = 32 - (len(METRIC_DATASETS) - 1)
+    monkeypatch.setattr(driver, "log_columns", lambda plant: [(n, w, "") for n, w in widths.items()])
+    loaded = SimpleNamespace(scenario=SimpleNamespace(simulation=SimpleNamespace(log_float32="none")))
+    sinks = task_module._MetricRows(loaded).begin(SimpleNamespace(n_steps=rows, log_every=1))
+    assert bool(sinks) is kept
+
+
+def test_a_reused_diverged_log_is_read_without_a_warning(fresh, capsys):
+    """A sweep reads many logs that ended early on purpose; the reader's one-line warning is for a user's compare or
+    plot, not for every row of a sweep (the row's status says it)."""
+    task, log, _ = fresh
+    _set_attr(log, "status", "diverged")
+    capsys.readouterr()
+    row = sw.run_task(task)
+    assert row["reused"] is True and row["status"] == "diverged"
+    assert capsys.readouterr().err == ""
