@@ -165,6 +165,16 @@ def test_the_tables_fit_the_110_columns_they_are_drawn_in(capsys):
     assert sum("a_long_joint_name_" in ln for ln in table) == 2  # each on one line, not wrapped
 
 
+def test_a_table_wider_than_110_columns_is_drawn_at_exactly_110(capsys):
+    """The summary is drawn at 110 columns whatever the terminal (the same text in a terminal, a pipe and CI logs):
+    a table too wide for that (40-character joint names) is squeezed to exactly 110."""
+    _, views = _two_joint_run()
+    names = ["x" * 38 + "_1", "x" * 38 + "_2"]
+    _print_summary(_watch(views, {"joint_names": json.dumps(names)}))
+    table = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith(("┏", "┃", "│", "└"))]
+    assert {len(ln) for ln in table} == {110}
+
+
 def test_window_table_joints_left_values_right():
     c = _Console()
     _print_disturbance_windows(c, [_window(4.5, [0.25, 0.5])], ["j1", "j2"], 1.0)
