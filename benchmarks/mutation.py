@@ -196,8 +196,8 @@ ISSUE_MUTANTS: tuple[IssueMutant, ...] = (
     IssueMutant("loop_logging", "a wrong units attribute (state/dq in rad)", '("state/dq", "rad/s"),',
                 '("state/dq", "rad"),', within="LOG_BLOCKS"),
     IssueMutant("sweep_task", "resume reuses an interrupted log",
-                'FINAL_STATUSES = ("completed", "diverged")',
-                'FINAL_STATUSES = ("completed", "diverged", "interrupted")'),
+                'FINAL_STATUSES = ("completed", "diverged", "failed")',
+                'FINAL_STATUSES = ("completed", "diverged", "failed", "interrupted")'),
     IssueMutant("disturbance_windows", "the drag's recovery time always 0",
                 "recovery[j] = tp[outside[-1] + 1] - end", "recovery[j] = 0.0"),
 )
