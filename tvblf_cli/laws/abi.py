@@ -25,13 +25,13 @@ BAD_RETURN = 2
 (C_N, C_SCAL, C_Q, C_DQ, C_DDQ, C_QD, C_DQD, C_DDQD, C_ENV, C_LOWER, C_UPPER, C_TAU, C_NHAT, C_AUX,
  C_PSCAL, C_PINT) = range(16)
 CTX_SLOTS = 16
+"""Slots C_PSCAL / C_PINT hold the law's scalar float / integer parameters; array parameters, state arrays and
+the model follow from slot CTX_SLOTS on, in the order the generated entry reads them."""
 
 Model = namedtuple("Model", ("fn", "mp", "dp", "addrs"))
 """What a compiled law receives as ``model``. Defined here, not in each generated entry module, because the kit's
 cached overloads record the type of their arguments: a class of a generated module would make numba's cache index
 of ``kit.gravity`` name that module, and every later process would import it (and any law file it names)."""
-"""Slots C_PSCAL / C_PINT hold the law's scalar float / integer parameters; array parameters, state arrays and
-the model follow from slot CTX_SLOTS on, in the order the generated entry reads them."""
 
 
 @intrinsic
