@@ -8,7 +8,10 @@ variant ``tvblf run scenarios/paper/fig1_tracking.yaml duration=20`` and ``durat
 tree (``PYTHONPATH=TREE``, run from /tmp so that the working folder does not shadow it), with the summary printed
 (not ``--quiet``). The marginal cost is (200 s run - 20 s run) / 180 000 steps, wall and CPU time (``os.wait4``),
 against the bare step of the same repeat. The median over repeats is the figure on a shared machine, the range
-shows the noise; the peak RSS of the 200 s run is printed too. ``tvblf bench`` measures the same for its own tree.
+shows the noise; the peak RSS of the 200 s run is printed too. Beside the
+median, the ratio of the minima over repeats ((min 200 s run - min 20 s run) / 180 000 / min bare step): this
+machine's speed moves between phases (the same bare loop takes 3.0 or 4.3 us for seconds at a time,
+docs/performance.md), and the minima are each side's cost in the fast phase. ``tvblf bench`` measures the same for its own tree.
 """
 
 from __future__ import annotations
@@ -30,14 +33,15 @@ from tvblf_cli.scenario import load_scenario
 from tvblf_cli.sim.driver import build_plant
 p = build_plant(load_scenario(sys.argv[1]).scenario)
 m, d = p.model, p.data
-n = int(sys.argv[2])
-best = (1e9, 1e9)
-for _ in range(2):
+q0, v0 = d.qpos.copy(), d.qvel.copy()
+for line in sys.stdin:  # a step count per line: that many steps from the scenario's start, timed
+    n = int(line)
+    mujoco.mj_resetData(m, d)
+    d.qpos[:], d.qvel[:] = q0, v0
     c0, t0 = time.process_time(), time.perf_counter()
     for _ in range(n):
         mujoco.mj_step(m, d)
-    best = min(best[0], (time.perf_counter() - t0) / n), min(best[1], (time.process_time() - c0) / n)
-print(best[0], best[1])
+    print((time.perf_counter() - t0) / n, (time.process_time() - c0) / n, flush=True)
 """
 
 
@@ -53,9 +57,18 @@ def child(cmd: list[str], tree: str) -> tuple[float, float, float]:
     return time.perf_counter() - t0, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
 
 
+STEADY = 0.05
+"""A repeat counts when the bare loop before and after it differ by at most this fraction: this machine's speed moves
+between phases that last seconds (the same bare loop takes 3.0 or 4.3 us a step, docs/performance.md), and a repeat
+that straddles a change compares a run at one speed with a bare step at another."""
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--long", type=float, default=200.0, help="simulated seconds of the long run (the short: 20)")
+    ap.add_argument("--bare-steps", type=int, default=250_000,
+                    help="steps of each bare loop (about a second: the machine's speed changes every ~60 ms)")
     ap.add_argument("variants", nargs="+", help="NAME=TREE[:override,...]")
     args = ap.parse_args()
     variants = []
@@ -63,32 +76,54 @@ def main() -> None:
         name, rest = spec.split("=", 1)
         tree, _, over = rest.partition(":")
         variants.append((name, str(Path(tree).resolve()), [o for o in over.split(",") if o]))
+    extra = round((args.long - 20.0) * 1000)
     print(f"load average before: {os.getloadavg()}")
-    results: dict[str, list[tuple[float, float, float]]] = {name: [] for name, _, _ in variants}
+    results: dict[str, list[dict[str, float]]] = {name: [] for name, _, _ in variants}
+    probe = subprocess.Popen([sys.executable, "-c", BARE, str(SCENARIO)], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": variants[0][1]},
+                             cwd="/tmp")
+
+    def bare() -> tuple[float, float]:
+        assert probe.stdin is not None and probe.stdout is not None
+        probe.stdin.write(f"{args.bare_steps}\n")
+        probe.stdin.flush()
+        wall, cpu = map(float, probe.stdout.readline().split())
+        return wall, cpu
+
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-process-") as tmp:
         run = lambda tree, d, over: child([sys.executable, "-m", "tvblf_cli", "run", str(SCENARIO),  # noqa: E731
                                            f"duration={d}", *over, "--out", tmp], tree)
         for name, tree, over in variants:
             run(tree, 1, over)  # warm: the tree's JIT cache and the file system
+        bare()
         for r in range(args.repeats):
-            out = subprocess.run([sys.executable, "-c", BARE, str(SCENARIO), "90000"], capture_output=True, text=True,
-                                 check=True, env={**os.environ, "PYTHONPATH": variants[0][1]}, cwd="/tmp")
-            bare_wall, bare_cpu = map(float, out.stdout.split())
-            for name, tree, over in variants:
+            order = variants if r % 2 == 0 else variants[::-1]  # neither variant always runs first
+            for name, tree, over in order:
+                b1 = bare()
                 w1, c1, _ = run(tree, 20, over)
-                w2, c2, rss = run(tree, 200, over)
-                marginal, marginal_cpu = (w2 - w1) / 180_000, (c2 - c1) / 180_000
-                results[name].append((marginal / bare_wall, marginal_cpu / bare_cpu, rss))
-                print(f"repeat {r} {name}: bare {bare_wall * 1e6:.2f} us (CPU {bare_cpu * 1e6:.2f}); 20 s {w1:.2f} s, "
-                      f"200 s {w2:.2f} s; marginal {marginal * 1e6:.2f} us = {marginal / bare_wall:.2f}x (CPU "
-                      f"{marginal_cpu * 1e6:.2f} us = {marginal_cpu / bare_cpu:.2f}x); peak RSS {rss:.0f} MB; "
-                      f"load {os.getloadavg()[0]:.2f}", flush=True)
+                w2, c2, rss = run(tree, args.long, over)
+                b2 = bare()
+                bw, bc = (b1[0] + b2[0]) / 2, (b1[1] + b2[1]) / 2
+                drift = abs(b1[0] - b2[0]) / min(b1[0], b2[0])
+                marginal, marginal_cpu = (w2 - w1) / extra, (c2 - c1) / extra
+                results[name].append({"ratio": marginal / bw, "cpu_ratio": marginal_cpu / bc, "rss": rss,
+                                      "short": w1, "long": w2, "bare": min(b1[0], b2[0]), "steady": drift <= STEADY})
+                print(f"repeat {r} {name}: bare {b1[0] * 1e6:.2f} / {b2[0] * 1e6:.2f} us (drift {drift:.0%}); "
+                      f"20 s {w1:.2f} s, {args.long:g} s {w2:.2f} s; marginal {marginal * 1e6:.2f} us = "
+                      f"{marginal / bw:.2f}x (CPU {marginal_cpu * 1e6:.2f} us = {marginal_cpu / bc:.2f}x); peak RSS "
+                      f"{rss:.0f} MB; load {os.getloadavg()[0]:.2f}", flush=True)
+    probe.kill()
     for name, rows in results.items():
-        wall = [x[0] for x in rows]
-        cpu = [x[1] for x in rows]
-        print(f"{name}: marginal / bare, median {statistics.median(wall):.2f}x (range {min(wall):.2f}-{max(wall):.2f}),"
-              f" CPU median {statistics.median(cpu):.2f}x (range {min(cpu):.2f}-{max(cpu):.2f}); peak RSS "
-              f"{max(x[2] for x in rows):.0f} MB")
+        steady = [x for x in rows if x["steady"]]
+        use = steady or rows
+        wall = [x["ratio"] for x in use]
+        cpu = [x["cpu_ratio"] for x in use]
+        minima = (min(x["long"] for x in rows) - min(x["short"] for x in rows)) / extra / min(x["bare"] for x in rows)
+        print(f"{name}: marginal / bare over the {len(steady)} of {len(rows)} repeats with a steady bare step"
+              f"{'' if steady else ' (none: over all)'}: median {statistics.median(wall):.2f}x (range "
+              f"{min(wall):.2f}-{max(wall):.2f}), CPU median {statistics.median(cpu):.2f}x; over all repeats: median "
+              f"{statistics.median(x['ratio'] for x in rows):.2f}x; ratio of the minima {minima:.2f}x; peak RSS "
+              f"{max(x['rss'] for x in rows):.0f} MB")
     print(f"load average after: {os.getloadavg()}")
 
 

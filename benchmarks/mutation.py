@@ -95,9 +95,10 @@ TARGETS: tuple[Target, ...] = (
            scope=("prepare", "init", "compute", "control"), sample=3),
     Target("loop_logging", "tvblf_cli/sim/loop.py",
            ("tests/sim/test_log_columns.py", "tests/sim/test_reference_impl.py",
+            "tests/sim/test_simulate.py::test_writer_chunk_boundaries_do_not_change_the_log",
             "tests/sim/test_drag_body.py::test_tau_ext_is_the_rope_force_through_the_flange_jacobian",
             "tests/sim/test_drag_body.py::test_the_object_rests_before_the_window_travels_during_it_and_rests_after"),
-           scope=("LOG_BLOCKS", "MEAS_BLOCKS", "log_width", "_put", "run_chunk"), jit=True,
+           scope=("LOG_BLOCKS", "MEAS_BLOCKS", "_put", "run_chunk"), jit=True,
            note="only the lines of run_chunk that write the log are in scope (LOOP_LOGGING_LINES)", sample=4),
     Target("log_columns", "tvblf_cli/sim/driver.py",
            ("tests/sim/test_log_columns.py",
@@ -158,8 +159,8 @@ JIT_FREE_EXCLUDED = (
     r"RemoveDecorator$",
 )
 
-LOOP_LOGGING_LINES = re.compile(r"_put\(|log\[row|base_ddq|base_nt|log_meas|meas_block|row \+= 1|row - row0|"
-                                r"row = row0|LOG_BLOCKS|MEAS_BLOCKS|\"rad|\"N m|log_width")
+LOOP_LOGGING_LINES = re.compile(r"_put\(|flat\[|offsets\[|spans\[|base_ddq|base_nt|log_meas|meas_block|obj_ds|"
+                                r"src|row \+= 1|row - row0|row = row0|LOG_BLOCKS|MEAS_BLOCKS|\"rad|\"N m")
 """In loop.py only lines that write or lay out the log are mutated (the physics and the control of run_chunk are
 tested by the closed-loop tests, which cost a compile per mutant; docs/testing.md)."""
 

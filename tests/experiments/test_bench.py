@@ -50,6 +50,8 @@ def test_quick_bench_writes_wellformed_json(tmp_path, run_cli):
         for rep in row["repeats"]:
             assert math.isclose(rep["marginal_us"], (rep["long_s"] - rep["short_s"]) / extra * 1e6, rel_tol=1e-9)
         assert row["ratio"] == statistics.median(rep["ratio"] for rep in row["repeats"])
+        assert all(rep["bare_drift"] >= 0 for rep in row["repeats"])  # |before - after| / min: bracketed
+        assert row["bare_drift"] == statistics.median(rep["bare_drift"] for rep in row["repeats"])
     main = res["controllers"][res["scenario_controller"]]
     assert 0 < main["log_summary_share"] < 1 and main["log_summary_us"] > 0
     assert all(set(t) == {"target", "value", "limit", "met"} for t in res["targets"])

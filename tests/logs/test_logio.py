@@ -152,3 +152,53 @@ def test_refuses_missing_dataset(tmp_path, small_log):
         del f["control/tau"]
     with pytest.raises(LogFormatError, match="control/tau"):
         read_log(p)
+
+
+def test_rows_written_in_place_then_committed_are_the_rows_appended(tmp_path):
+    """The compiled loop writes rows straight into the chunk buffer (staging) and commits them: the file and what
+    the sinks see must be those of the same rows appended as a block, across chunk boundaries (chunks of 4)."""
+    cols = [("time", 0, "s"), ("a/b", 2, "m"), ("c", 3, "1")]
+    rows = np.arange(11 * 6, dtype=float).reshape(11, 6) + 0.5
+    seen = {"append": [], "staging": []}
+    a = LogWriter(tmp_path / "a.h5", cols, chunk_rows=4, sinks=[lambda v, r0, r1: seen["append"].append(
+        v["c"][r0:r1].copy())])
+    a.append(rows[:5])
+    a.append(rows[5:])
+    b = LogWriter(tmp_path / "b.h5", cols, chunk_rows=4, sinks=[lambda v, r0, r1: seen["staging"].append(
+        v["c"][r0:r1].copy())])
+    flat, offsets, spans = b.staging
+    assert list(spans) == [1, 2, 3]
+    done = 0
+    for take in (3, 1, 2, 2, 3):  # 3 + 1 fills the first chunk, 2 + 2 the second, 3 the last (partial)
+        assert take <= b.room and b.staged == done % 4
+        for r in range(take):
+            row = rows[done + r]
+            flat[offsets[0] + b.staged + r] = row[0]
+            flat[offsets[1] + (b.staged + r) * 2: offsets[1] + (b.staged + r) * 2 + 2] = row[1:3]
+            flat[offsets[2] + (b.staged + r) * 3: offsets[2] + (b.staged + r) * 3 + 3] = row[3:]
+        b.commit(take)
+        done += take
+    assert a.rows == b.rows == 11
+    for w in (a, b):
+        w.finish()
+    with h5py.File(tmp_path / "a.h5") as fa, h5py.File(tmp_path / "b.h5") as fb:
+        for name in ("time", "a/b", "c"):
+            np.testing.assert_array_equal(fa[name][()], fb[name][()])
+    np.testing.assert_array_equal(np.vstack(seen["append"]), rows[:, 3:])
+    np.testing.assert_array_equal(np.vstack(seen["staging"]), rows[:, 3:])
+
+
+def test_commit_refuses_more_rows_than_the_chunk_has_room_for(tmp_path):
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s")], chunk_rows=4)
+    calls = []
+    w.add_sink(lambda v, r0, r1: calls.append((r0, r1)))
+    w.commit(0)
+    w.commit(3)
+    assert w.room == 1 and calls == [(0, 3)]
+    with pytest.raises(ValueError, match="room for 0..1"):
+        w.commit(2)
+    with pytest.raises(ValueError):
+        w.commit(-1)
+    w.commit(1)  # fills the chunk: written, the next chunk starts empty
+    assert w.room == 4 and w.staged == 0 and w.rows == 4
+    w.abort()

@@ -125,3 +125,45 @@ def test_same_scenario_twice_is_bit_identical(tmp_path, write_scenario):
     b = read_log(run(load_scenario(path), tmp_path / "b").path)
     for name in a.data:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_writer_chunk_boundaries_do_not_change_the_log(tmp_path):
+    """The loop writes rows in place into the writer's chunks and stops where a chunk is full, so the chunk size
+    (here 7 rows, which no chunk of physics steps, event or log_every divides) changes where run_chunk returns, never
+    what is logged: every dataset equals that of a run in one chunk. A payload picked up and dropped (events) and
+    log_every 3 (rows at steps 0, 3, 6, ...) put boundaries between rows and at events."""
+    from tvblf_cli.logs import LogWriter
+    from tvblf_cli.sim.driver import build_plant, log_columns, simulate
+
+    loaded = load_scenario(EXAMPLES / "payload.yaml",
+                           ["duration=0.1", "disturbances.0.start=0.0305", "disturbances.0.end=0.07",
+                            "simulation.log_every=3"])
+    logs = {}
+    for name, chunk_rows in (("small", 7), ("one", 4096)):
+        plant = build_plant(loaded.scenario, loaded.arm)
+        w = LogWriter(tmp_path / f"{name}.h5", log_columns(plant), chunk_rows=chunk_rows)
+        status, _, steps, _ = simulate(plant, w)
+        assert (status, steps) == ("completed", 100)
+        assert w.rows == 34  # steps 0, 3, ..., 99
+        w.set_attrs({"schema_version": 1})
+        w.finish()
+        import h5py
+
+        with h5py.File(tmp_path / f"{name}.h5") as f:
+            logs[name] = {k: f[k][()] for k, _, _ in log_columns(plant)}
+    assert np.abs(np.diff(logs["one"]["disturbance/tau_ext"], axis=0)).max() > 0  # the payload acted
+    for name, values in logs["one"].items():
+        np.testing.assert_array_equal(logs["small"][name], values, err_msg=name)
+    np.testing.assert_allclose(logs["one"]["time"], np.arange(34) * 0.003, rtol=0, atol=1e-12)
+
+
+def test_simulate_refuses_a_writer_laid_out_for_another_plant(tmp_path):
+    """The loop writes into the writer's buffer without bounds checks: a writer of other columns must be refused."""
+    from tvblf_cli.logs import LogWriter
+    from tvblf_cli.sim.driver import build_plant, log_columns, simulate
+
+    plant = build_plant(load_scenario(PAPER / "fig1_tracking.yaml", ["duration=0.01"]).scenario)
+    w = LogWriter(tmp_path / "x.h5", log_columns(plant)[:-1])
+    with pytest.raises(ValueError, match="log_columns"):
+        simulate(plant, w)
+    w.abort()

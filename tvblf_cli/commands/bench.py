@@ -89,7 +89,8 @@ def _print(res: dict[str, Any]) -> None:
             console.print(f"whole process, {long_:g} s minus {short:g} s (log_every {every}, summary included): "
                           f"{row['marginal_us']:.2f} us per extra step (CPU {row['marginal_cpu_us']:.2f}), "
                           f"{row['ratio']:.2f}x the bare step (CPU time {row['cpu_ratio']:.2f}x), medians of "
-                          f"{len(row['repeats'])} repeats; ratio of the minima {row['ratio_of_minima']:.2f}x")
+                          f"{len(row['repeats'])} repeats (the bare step moved {100 * row['bare_drift']:.0f} % "
+                          f"within a repeat); ratio of the minima {row['ratio_of_minima']:.2f}x")
     phases = ", ".join(f"{k} {v:.3f}" for k, v in res["startup"].items())
     console.print(f"start-up phases (s): {phases}")
     if "memory" in res:

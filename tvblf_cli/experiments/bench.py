@@ -384,8 +384,9 @@ def process_marginal(opts: BenchOptions, log: Callable[[str], None] = lambda s: 
     """What one more simulated step costs the whole ``tvblf run`` process, summary and full logging included: the
     difference between a long and a short run (``marginal_durations``) as child processes, per extra step, next to
     the bare ``mj_step`` loop timed in this process in the same repeat (issue 18). Per ``log_every`` of
-    ``marginal_log_every``: per repeat, (long run - short run) per extra step against the bare step timed just
-    before; the median over the repeats (wall time, and CPU time of the children) and the ratio of the minima."""
+    ``marginal_log_every``: per repeat, (long run - short run) per extra step against the mean of the bare step
+    timed just before and just after; the median over the repeats (wall time, and CPU time of the children), the
+    bare step's median drift within a repeat, and the ratio of the minima."""
     import statistics
 
     short, long_ = opts.marginal_durations
@@ -409,17 +410,22 @@ def process_marginal(opts: BenchOptions, log: Callable[[str], None] = lambda s: 
             rows = []
             for r in range(opts.marginal_repeats):
                 log(f"whole process, log_every {every}: repeat {r + 1}/{opts.marginal_repeats}")
-                bare_wall, bare_cpu = bare_step(bare_loaded, bare_n)
+                before = bare_step(bare_loaded, bare_n)
                 (w1, c1), (w2, c2) = once(short, every), once(long_, every)
+                after = bare_step(bare_loaded, bare_n)
+                bare_wall, bare_cpu = (before[0] + after[0]) / 2, (before[1] + after[1]) / 2
                 rows.append({"bare_us": bare_wall * 1e6, "bare_cpu_us": bare_cpu * 1e6,
+                             "bare_drift": abs(before[0] - after[0]) / min(before[0], after[0]),
                              "marginal_us": (w2 - w1) / extra_steps * 1e6,
                              "marginal_cpu_us": (c2 - c1) / extra_steps * 1e6,
                              "ratio": (w2 - w1) / extra_steps / bare_wall,
                              "cpu_ratio": (c2 - c1) / extra_steps / bare_cpu, "short_s": w1, "long_s": w2,
                              "short_cpu_s": c1, "long_cpu_s": c2})
-            # Each repeat pairs the two runs with a bare loop timed just before them, so a change of the machine's
-            # speed between repeats (load, the VM's CPU share: even CPU time varies by half here) hits both sides;
-            # the median over repeats is the figure. The difference of the minima over repeats is given beside it
+            # Each repeat pairs the two runs with the mean of a bare loop timed just before and just after them, so
+            # a change of the machine's speed between repeats (load, the VM's CPU share: even CPU time varies by
+            # half here, and on the AMD machine the same bare loop moves between 3.0 and 4.3 us a step every ~60 ms)
+            # hits both sides; the median over repeats is the figure, and the bare loop's drift within a repeat
+            # (before against after) says how far to trust it. The difference of the minima over repeats is given beside it
             # (the cost of the code when nothing else ran, but a 20 s run's fixed ~1.3 s varies by +-0.2 s, which
             # is +-1 us over 180 000 steps).
             short_wall, long_wall = min(x["short_s"] for x in rows), min(x["long_s"] for x in rows)
@@ -431,6 +437,7 @@ def process_marginal(opts: BenchOptions, log: Callable[[str], None] = lambda s: 
                 "cpu_ratio": statistics.median(x["cpu_ratio"] for x in rows),
                 "marginal_us": statistics.median(x["marginal_us"] for x in rows),
                 "marginal_cpu_us": statistics.median(x["marginal_cpu_us"] for x in rows),
+                "bare_drift": statistics.median(x["bare_drift"] for x in rows),
                 "short_s_min": short_wall, "long_s_min": long_wall, "bare_us_min": bare_wall,
                 "bare_cpu_us_min": bare_cpu,
                 "ratio_of_minima": (long_wall - short_wall) / extra_steps * 1e6 / bare_wall,

@@ -2,6 +2,8 @@
 interrupted or killed run never leaves a partial file under the final name and never damages a previous log there.
 
 Rows arrive in float64 and wait in one chunk per dataset; a full chunk goes to disk as is (``write_direct_chunk``).
+Rows come either as row-major blocks (:meth:`LogWriter.append`) or are written in place into the chunks by the
+compiled loop (:meth:`LogWriter.staging`, then :meth:`LogWriter.commit`).
 Chunks are sized from the run's expected rows, so a short run's file is as long as its content; storage options
 (float32 for chosen datasets, shuffle + deflate) change only how values are stored. Sinks see every row in float64
 as it is staged (the run summary is computed there, not by reading the file back).
@@ -10,19 +12,28 @@ as it is staged (the run summary is computed there, not by reading the file back
 from __future__ import annotations
 
 import json
-import os
 import zlib
 from pathlib import Path
-from typing import Any, Callable, Collection, Sequence
+from typing import Any, Callable, Collection, NamedTuple, Sequence
 
 import numpy as np
 
-from tvblf_cli.logs.targets import temporary_path
+from tvblf_cli.logs.targets import move_into_place, temporary_path
 
 MAX_CHUNK_ROWS = 4096
 """Rows per chunk at most: 4096 rows of 7 float64 are 229 KB per dataset, one write per dataset per 4096 rows."""
 DEFLATE_LEVEL = 1
 """gzip level of the ``deflate`` storage: level 4-6 saves < 1 % more on these data at 1.3-2.6x the time."""
+
+class Staging(NamedTuple):
+    """Where the next rows go, for a writer that fills them in place: dataset d's chunk is
+    ``flat[offsets[d] : offsets[d] + chunk_rows * spans[d]]``, row-major (chunk_rows, spans[d]); a (T,) dataset has
+    a span of 1. The datasets are the writer's columns, in order."""
+
+    flat: np.ndarray
+    offsets: np.ndarray
+    spans: np.ndarray
+
 
 RowSink = Callable[[dict[str, np.ndarray], int, int], None]
 """``sink(views, r0, r1)``: rows r0..r1-1 of every dataset's staged chunk (``views[name]``, float64) are new."""
@@ -93,6 +104,25 @@ class LogWriter:
         return self._written + self._staged
 
     @property
+    def staged(self) -> int:
+        """Rows waiting in the current chunk: the next row goes to row ``staged`` of every dataset's chunk."""
+        return self._staged
+
+    @property
+    def room(self) -> int:
+        """Rows the current chunk still takes (at least 1: a full chunk is written as soon as it fills)."""
+        return self.chunk_rows - self._staged
+
+    @property
+    def columns(self) -> list[tuple[str, int, str]]:
+        return list(self._columns)
+
+    @property
+    def staging(self) -> Staging:
+        """The chunk buffer, for writing rows in place; :meth:`commit` them after."""
+        return Staging(self._flat, self._offsets, self._spans)
+
+    @property
     def file(self) -> Any:
         return self._file
 
@@ -114,17 +144,25 @@ class LogWriter:
         if rows and (block.ndim != 2 or block.shape[1] != int(self._spans.sum())):
             raise ValueError(f"LogWriter.append: expected (rows, {int(self._spans.sum())}), got {block.shape}")
         pos = 0
-        cr = self.chunk_rows
         while pos < rows:
-            take = min(cr - self._staged, rows - pos)
+            take = min(self.room, rows - pos)
             split_rows(block, pos, take, self._staged, self._col0, self._spans, self._offsets, self._flat)
-            for sink in self._sinks:
-                sink(self.views, self._staged, self._staged + take)
-            self._staged += take
+            self.commit(take)
             pos += take
-            if self._staged == cr:
-                self._write_chunk(cr)
-                self._staged = 0
+
+    def commit(self, rows: int) -> None:
+        """Rows ``staged .. staged + rows - 1`` of every dataset's chunk now hold data (written in place through
+        :attr:`staging`, or by :meth:`append`): the sinks see them, and a chunk they fill goes to disk."""
+        if not 0 <= rows <= self.room:
+            raise ValueError(f"LogWriter.commit: {rows} rows; the chunk has room for 0..{self.room}")
+        if rows == 0:
+            return
+        for sink in self._sinks:
+            sink(self.views, self._staged, self._staged + rows)
+        self._staged += rows
+        if self._staged == self.chunk_rows:
+            self._write_chunk(self.chunk_rows)
+            self._staged = 0
 
     def _write_chunk(self, valid: int) -> None:
         """Write the first ``valid`` staged rows as the next chunk of every dataset (valid < chunk_rows: the last)."""
@@ -159,7 +197,7 @@ class LogWriter:
         self._flush_rows()
         self._file.flush()
         self._file.close()
-        os.replace(self.tmp_path, self.final_path)
+        move_into_place(self.tmp_path, self.final_path)
         return self.final_path
 
     def abort(self) -> None:

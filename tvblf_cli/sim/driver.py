@@ -276,25 +276,30 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
         scal=scal, q=work[W.W_QM], dq=work[W.W_DQM], ddq=work[W.W_DDQM], qd=work[W.W_QD],
         dqd=work[W.W_DQD], ddqd=work[W.W_DDQD], env=env, lower=work[W.W_LOWER], upper=work[W.W_UPPER],
         tau=work[W.W_TAU_CMD], n_hat=work[W.W_NHAT], aux=aux if len(c.aux_names) else np.zeros((1, n))))
-    chunk = CHUNK_STEPS * plant.log_every
-    rows_per_chunk = -(-chunk // plant.log_every) + 1
-    n_meas = loop.N_MEAS_BLOCKS if packed.log_measured else 0
-    buf = np.zeros((rows_per_chunk, loop.log_width(n, aux.shape[0] + n_meas) + packed.LS[disturbances.L_OBJ_N]))
+    le = plant.log_every
+    chunk = CHUNK_STEPS * le
+    # The loop writes rows in place into the writer's chunks: their layout must be this plant's (a mismatch would
+    # write out of bounds, not fail).
+    if writer.columns != log_columns(plant):
+        raise ValueError("simulate: the writer's columns are not this plant's log_columns()")
+    area = writer.staging
     k = 0
     status, reason, failed = "completed", "", -1
     while k < plant.n_steps:
         if k in events:  # a payload is picked up or dropped, the rope tied or released: change the model here
             disturbances.apply_events(m, d, plant.scratch_data, packed, k)
-        k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps))
+        # Rows are logged at the steps that are multiples of log_every: at most writer.room of them in [k, k1).
+        k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps),
+                 (-(-k // le) + writer.room) * le)
         code, k_next, rows = loop.run_chunk(
             fn, m._address, d._address, d.qpos[:n], d.qvel[:n], d.qacc[:n], d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,
             plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
             bound.address, bound.ctx_address, scal,
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
-            work, env, aux, buf, 0, dist, fb_row, fb_bias,
+            work, env, aux, area.flat, area.offsets, area.spans, writer.staged, dist, fb_row, fb_bias,
         )
-        writer.append(buf[:rows])
+        writer.commit(rows)
         k = k_next
         if progress is not None:
             progress(k, plant.n_steps)

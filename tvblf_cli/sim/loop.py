@@ -1,9 +1,11 @@
 """The compiled closed loop: reference, envelope, measurement, control law, torque limits, physics step, logging.
 
 :func:`run_chunk` advances the simulation from physics step ``k0`` to ``k1`` without returning to Python, writing
-one log row every ``log_every`` steps into a caller-owned buffer. The Python driver (:mod:`tvblf_cli.sim.driver`)
-calls it chunk by chunk, so progress, signals and streaming to disk happen between chunks while the loop itself
-allocates nothing and looks up nothing by name.
+one log row every ``log_every`` steps straight into the log writer's per-dataset chunk buffer
+(:meth:`tvblf_cli.logs.LogWriter.staging`), where HDF5 takes it from: no row-major copy in between, which cost a
+read and a write of every row (docs/performance.md). The Python driver (:mod:`tvblf_cli.sim.driver`) calls it chunk
+by chunk, each ending where the writer's chunk is full at the latest, so progress, signals and streaming to disk
+happen between chunks while the loop itself allocates nothing and looks up nothing by name.
 
 Timing convention of a log row k (time t_k = k dt): the state (q, dq) at t_k, the reference and envelope at t_k,
 the torque applied during [t_k, t_k + dt), and the acceleration ddq MuJoCo computed from that state and torque.
@@ -55,7 +57,8 @@ W_QD, W_DQD, W_DDQD, W_DDDQD, W_LOWER, W_UPPER, W_TAU_CMD, W_TAU, W_NHAT, W_QM, 
 W_QVEL0 = 13  # joint velocity before the step (simulation.feedback: implicit)
 N_WORK_ROWS = 14
 
-# Log row layout: time, then blocks of n columns in this order, then the controller's aux signals.
+# Log layout, one dataset each: time, then blocks of n columns in this order, then the controller's aux signals
+# (then the measured blocks and the drag object's sensors, when the scenario has them): log_columns() in the driver.
 LOG_BLOCKS = (
     ("state/q", "rad"),
     ("state/dq", "rad/s"),
@@ -83,16 +86,12 @@ signals when the scenario has measurement disturbances (sensor_noise, accelerati
 N_MEAS_BLOCKS = len(MEAS_BLOCKS)
 
 
-def log_width(n: int, n_aux: int) -> int:
-    return 1 + (N_BLOCKS + n_aux) * n
-
-
 # Inlined (numba IR level): as a call, passing two arrays costs ~15 ns, 18 times per logged row.
 @njit(cache=True, inline="always")
-def _put(log, row, block, n, values):  # type: ignore[no-untyped-def]
-    base = 1 + block * n
+def _put(flat, offsets, block, row, n, values):  # type: ignore[no-untyped-def]
+    base = offsets[1 + block] + row * n  # dataset 0 is time; block b is dataset 1 + b
     for i in range(n):
-        log[row, base + i] = values[i]
+        flat[base + i] = values[i]
 
 
 @njit(cache=True)
@@ -101,8 +100,11 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
               ref_kind, ref_P, env_kind, env_P,
               law_fn, law_ctx, scal,
               tau_limit, w_bar, q_low, q_high,
-              work, env, aux, log, row0, dist, fb_row, fb_bias):  # type: ignore[no-untyped-def]
+              work, env, aux, flat, offsets, spans, row0, dist, fb_row, fb_bias):  # type: ignore[no-untyped-def]
     """Advance physics steps k0..k1-1. Returns (status, next step, log rows written in this chunk).
+
+    Log row r of dataset d goes to ``flat[offsets[d] + r * spans[d] : ... + spans[d]]``, rows from ``row0`` on; the
+    datasets are the driver's ``log_columns`` in order and the caller makes room for every row k0..k1-1 logs.
 
     On a non-zero status the step that failed is the last one logged (its row holds the state before the step).
     ``dist`` is the tuple built by ``simulate.disturbance_args`` (packed disturbances and mjData views).
@@ -130,9 +132,8 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
     n_aux = aux.shape[0]
     meas_block = N_BLOCKS + n_aux
     log_meas = has_meas  # the driver adds the measured blocks exactly when there are measurement disturbances
-    n_obj = LS[dist_.L_OBJ_N]  # the drag object's sensors, logged after everything else
-    obj_adr = LS[dist_.L_OBJ_ADR]
-    obj_col = 1 + (meas_block + (N_MEAS_BLOCKS if log_meas else 0)) * n
+    obj_adr = LS[dist_.L_OBJ_ADR]  # the drag object's sensors: the datasets after everything else
+    obj_ds = 1 + meas_block + (N_MEAS_BLOCKS if log_meas else 0)
     qd = work[W_QD]
     dqd = work[W_DQD]
     ddqd = work[W_DDQD]
@@ -207,24 +208,24 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
             LS[dist_.L_LAST] = k
             LS[dist_.L_NEXT] = k + (dist_.control_hold(DI, DR, LS, k, ctrl_every) if has_jitter else ctrl_every)
         if log_now:
-            log[row, 0] = t
-            _put(log, row, B_Q, n, qpos)
-            _put(log, row, B_DQ, n, qvel)
-            _put(log, row, B_QD, n, qd)
-            _put(log, row, B_DQD, n, dqd)
-            _put(log, row, B_DDQD, n, ddqd)
-            _put(log, row, B_LOWER, n, lower)
-            _put(log, row, B_UPPER, n, upper)
+            flat[offsets[0] + row] = t
+            _put(flat, offsets, B_Q, row, n, qpos)
+            _put(flat, offsets, B_DQ, row, n, qvel)
+            _put(flat, offsets, B_QD, row, n, qd)
+            _put(flat, offsets, B_DQD, row, n, dqd)
+            _put(flat, offsets, B_DDQD, row, n, ddqd)
+            _put(flat, offsets, B_LOWER, row, n, lower)
+            _put(flat, offsets, B_UPPER, row, n, upper)
             if not implicit:
-                _put(log, row, B_TAU, n, tau)
-            _put(log, row, B_TAU_CMD, n, tau_cmd)
-            _put(log, row, B_NHAT, n, nhat)
+                _put(flat, offsets, B_TAU, row, n, tau)
+            _put(flat, offsets, B_TAU_CMD, row, n, tau_cmd)
+            _put(flat, offsets, B_NHAT, row, n, nhat)
             for a in range(n_aux):
-                _put(log, row, N_BLOCKS + a, n, aux[a])
+                _put(flat, offsets, N_BLOCKS + a, row, n, aux[a])
             if log_meas:  # the measured state is logged when it can differ from the true one
-                _put(log, row, meas_block, n, qm)
-                _put(log, row, meas_block + 1, n, dqm)
-                _put(log, row, meas_block + 2, n, ddqm)
+                _put(flat, offsets, meas_block, row, n, qm)
+                _put(flat, offsets, meas_block + 1, row, n, dqm)
+                _put(flat, offsets, meas_block + 2, row, n, ddqm)
         if has_payload:
             for i in range(n):
                 qvel_k[i] = qvel[i]  # the integration below overwrites qvel; the payload needs the step's own
@@ -248,16 +249,21 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
         if has_rope:
             dist_.add_rope_torque(DI, LS, sensordata, ten_J, ten_rownnz, ten_rowadr, ten_colind, tau_ext)
         if log_now:
-            base_ddq = 1 + B_DDQ * n
-            base_nt = 1 + B_NTRUE * n
+            base_ddq = offsets[1 + B_DDQ] + row * n
+            base_nt = offsets[1 + B_NTRUE] + row * n
             for i in range(n):
-                log[row, base_ddq + i] = qacc[i]
-                log[row, base_nt + i] = tau[i] - w_bar[i] * qacc[i]
+                flat[base_ddq + i] = qacc[i]
+                flat[base_nt + i] = tau[i] - w_bar[i] * qacc[i]
             if implicit:
-                _put(log, row, B_TAU, n, tau)
-            _put(log, row, B_TAU_EXT, n, tau_ext)
-            for i in range(n_obj):
-                log[row, obj_col + i] = sensordata[obj_adr + i]
+                _put(flat, offsets, B_TAU, row, n, tau)
+            _put(flat, offsets, B_TAU_EXT, row, n, tau_ext)
+            src = obj_adr  # the drag object's consecutive sensors, dataset after dataset
+            for ds in range(obj_ds, offsets.shape[0]):
+                w = spans[ds]
+                base = offsets[ds] + row * w
+                for j in range(w):
+                    flat[base + j] = sensordata[src]
+                    src += 1
             row += 1
         for j in range(warn_idx.shape[0]):
             if warnings[warn_idx[j]] != warn0[j]:
