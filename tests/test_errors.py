@@ -498,15 +498,15 @@ def test_write_failure_mid_run_keeps_previous_file(tmp_path, monkeypatch):
     final = tmp_path / "fig1_tracking.h5"
     final.write_bytes(b"previous")
     calls = {"n": 0}
-    real_append = logio.LogWriter.append
+    real_write = logio.LogWriter._write_chunk
 
-    def append(self, block):
+    def write_chunk(self, valid):  # the second chunk to reach the disk fails (fig1's 20 000 rows: 5 chunks)
         calls["n"] += 1
         if calls["n"] == 2:
             raise OSError(errno.ENOSPC, "No space left on device")
-        real_append(self, block)
+        real_write(self, valid)
 
-    monkeypatch.setattr(logio.LogWriter, "append", append)
+    monkeypatch.setattr(logio.LogWriter, "_write_chunk", write_chunk)
     with pytest.raises(OutputError, match="writing the log failed \\(No space left on device\\)"):
         run(_load("duration=10"), tmp_path)
     assert final.read_bytes() == b"previous"
