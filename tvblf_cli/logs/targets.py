@@ -14,31 +14,6 @@ def temporary_path(final: Path) -> Path:
     return final.with_name(f".{final.name}.tmp-{os.getpid()}")
 
 
-def move_into_place(tmp: Path, final: Path) -> None:
-    """Rename the finished ``tmp`` to ``final``, over a previous file there.
-
-    Not one ``os.replace``: renaming over an existing file makes ext4 (option auto_da_alloc, on by default) write the
-    new file's blocks out before the rename returns, which for a long log is most of a second per GB (70-110 ms for
-    236 MB here, docs/performance.md). The previous file is renamed aside first, so the new one takes a free name,
-    then removed; between the two renames (microseconds) a killed process leaves the previous log under the hidden
-    name ``.<name>.old-<pid>``, not lost. Like before, nothing is fsynced: a log is as durable as the page cache."""
-    if not final.is_file():
-        os.replace(tmp, final)
-        return
-    aside = final.with_name(f".{final.name}.old-{os.getpid()}-{threading.get_ident()}")
-    try:
-        os.replace(final, aside)
-    except OSError:
-        os.replace(tmp, final)  # cannot rename it aside (a read-only entry?): the plain way
-        return
-    try:
-        os.replace(tmp, final)
-    except BaseException:
-        os.replace(aside, final)
-        raise
-    aside.unlink(missing_ok=True)
-
-
 def check_output_target(final: Path) -> None:
     """Refuse, before any simulation starts, a target that cannot become a log file."""
     for parent in (final.parent, *final.parent.parents):

@@ -12,13 +12,14 @@ as it is staged (the run summary is computed there, not by reading the file back
 from __future__ import annotations
 
 import json
+import os
 import zlib
 from pathlib import Path
 from typing import Any, Callable, Collection, NamedTuple, Sequence
 
 import numpy as np
 
-from tvblf_cli.logs.targets import move_into_place, temporary_path
+from tvblf_cli.logs.targets import temporary_path
 
 MAX_CHUNK_ROWS = 4096
 """Rows per chunk at most: 4096 rows of 7 float64 are 229 KB per dataset, one write per dataset per 4096 rows."""
@@ -197,7 +198,10 @@ class LogWriter:
         self._flush_rows()
         self._file.flush()
         self._file.close()
-        move_into_place(self.tmp_path, self.final_path)
+        # os.replace, not a cheaper rename-aside: over an existing log, ext4 (auto_da_alloc) writes the new file's
+        # blocks out before the rename is committed, so a power cut leaves the old log or the complete new one. It
+        # costs 70-110 ms for 236 MB here (docs/performance.md, section 7), paid only when a log is replaced.
+        os.replace(self.tmp_path, self.final_path)
         return self.final_path
 
     def abort(self) -> None:
