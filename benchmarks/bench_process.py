@@ -17,6 +17,7 @@ docs/performance.md), and the minima are each side's cost in the fast phase. ``t
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import subprocess
@@ -63,12 +64,28 @@ between phases that last seconds (the same bare loop takes 3.0 or 4.3 us a step,
 that straddles a change compares a run at one speed with a bare step at another."""
 
 
+def median_ci(values: list[float], level: float = 0.95) -> tuple[float, float]:
+    """A distribution-free confidence interval of the median: the order statistics x_(j) and x_(n+1-j) with the
+    largest j such that P(j <= B <= n - j) >= level for B ~ Binomial(n, 1/2). The whole range when n is too small."""
+    x = sorted(values)
+    n = len(x)
+    best = 0
+    for j in range(1, n // 2 + 1):
+        inside = sum(math.comb(n, i) for i in range(j, n - j + 1)) / 2 ** n
+        if inside >= level:
+            best = j
+    return (x[best - 1], x[n - best]) if best else (x[0], x[-1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--long", type=float, default=200.0, help="simulated seconds of the long run (the short: 20)")
     ap.add_argument("--bare-steps", type=int, default=250_000,
                     help="steps of each bare loop (about a second: the machine's speed changes every ~60 ms)")
+    ap.add_argument("--fresh", action="store_true",
+                    help="delete the previous log before each run (by default each run writes over the last one, "
+                         "as a user's re-run does, and pays ext4's flush of the new log at the rename)")
     ap.add_argument("variants", nargs="+", help="NAME=TREE[:override,...]")
     args = ap.parse_args()
     variants = []
@@ -91,8 +108,13 @@ def main() -> None:
         return wall, cpu
 
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-process-") as tmp:
-        run = lambda tree, d, over: child([sys.executable, "-m", "tvblf_cli", "run", str(SCENARIO),  # noqa: E731
-                                           f"duration={d}", *over, "--out", tmp], tree)
+        def run(tree: str, d: float, over: list[str]) -> tuple[float, float, float]:
+            target = Path(tmp) / "fig1_tracking.h5"
+            if args.fresh:  # untimed: a log written over another costs ext4's flush of the new one at the rename
+                target.unlink(missing_ok=True)
+            return child([sys.executable, "-m", "tvblf_cli", "run", str(SCENARIO), f"duration={d}", *over,
+                          "--out", tmp], tree)
+
         for name, tree, over in variants:
             run(tree, 1, over)  # warm: the tree's JIT cache and the file system
         bare()
@@ -119,6 +141,9 @@ def main() -> None:
         wall = [x["ratio"] for x in use]
         cpu = [x["cpu_ratio"] for x in use]
         minima = (min(x["long"] for x in rows) - min(x["short"] for x in rows)) / extra / min(x["bare"] for x in rows)
+        lo, hi = median_ci([x["ratio"] for x in rows])
+        print(f"{name}: over all {len(rows)} repeats, median {statistics.median(x['ratio'] for x in rows):.2f}x, 95 % "
+              f"confidence interval of the median {lo:.2f}-{hi:.2f}x")
         print(f"{name}: marginal / bare over the {len(steady)} of {len(rows)} repeats with a steady bare step"
               f"{'' if steady else ' (none: over all)'}: median {statistics.median(wall):.2f}x (range "
               f"{min(wall):.2f}-{max(wall):.2f}), CPU median {statistics.median(cpu):.2f}x; over all repeats: median "

@@ -1,7 +1,8 @@
-"""Compiled helper of :class:`tvblf_cli.logs.LogWriter`: rows of the loop's log buffer into per-dataset chunks.
+"""Compiled helper of :meth:`tvblf_cli.logs.LogWriter.append`: rows of a row-major block into per-dataset chunks.
 
-The closed loop writes one row per logged step (time, then every dataset's columns side by side); HDF5 stores each
-dataset in its own chunks. Copying a dataset's columns out of a multi-megabyte row-major buffer one dataset at a time
+A block holds one row per logged step (time, then every dataset's columns side by side); HDF5 stores each dataset in
+its own chunks. (The closed loop no longer needs this: it writes its rows into the chunks itself,
+:attr:`LogWriter.staging`.) Copying a dataset's columns out of a multi-megabyte row-major buffer one dataset at a time
 reads the buffer once per dataset with a stride of a whole row, which the CPU's prefetchers handle badly: that copy
 cost more than the whole simulated step. One compiled pass over the rows, scattering each row into every dataset's
 chunk, reads the buffer once and in order (docs/performance.md). Imported lazily so that reading logs needs no numba.
