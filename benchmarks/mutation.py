@@ -96,6 +96,8 @@ TARGETS: tuple[Target, ...] = (
     Target("loop_logging", "tvblf_cli/sim/loop.py",
            ("tests/sim/test_log_columns.py", "tests/sim/test_reference_impl.py",
             "tests/sim/test_simulate.py::test_writer_chunk_boundaries_do_not_change_the_log",
+            "tests/sim/test_simulate.py::test_a_divergence_ends_at_the_step_that_failed",
+            "tests/laws/test_plugin_files.py::test_a_law_failing_after_an_event_keeps_exactly_the_rows_before_it",
             "tests/sim/test_drag_body.py::test_tau_ext_is_the_rope_force_through_the_flange_jacobian",
             "tests/sim/test_drag_body.py::test_the_object_rests_before_the_window_travels_during_it_and_rests_after"),
            scope=("LOG_BLOCKS", "MEAS_BLOCKS", "_put", "run_chunk"), jit=True,
@@ -234,18 +236,11 @@ EQUIVALENT: dict[str, str] = {
         'v is +-inf in this branch (not finite, not NaN): v > 1 and v > 0 agree',
     'compare:_fmt:core/NumberReplacer:return "nan" if math.isnan(v) else ("inf" if v > -1 else "-inf")':
         'as above',
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return (LAW_RAISED if law_status == abi.RAISED else LAW_BAD_RETURN), k, row + row0':
-        "the driver, run_chunk's only caller, passes row0 = 0 (each chunk fills its buffer from row 0): row + row0 = row - row0",
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return NONFINITE_TORQUE, k, row + row0':
-        'as above',
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return MUJOCO_WARNING, k + 1, row + row0':
-        'as above',
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return NONFINITE_STATE, k + 1, row + row0':
-        'as above',
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return OUT_OF_RANGE, k + 1, row + row0':
-        'as above',
-    'loop_logging:run_chunk:core/ReplaceBinaryOperator_Sub_Add:return OK, k1, row + row0':
-        'as above',
+    'logs_writer:_shuffle_deflate:core/NumberReplacer:shuffled = np.ascontiguousarray(chunk.reshape(-1).view(np.uint8).reshape(- 2, size).T)':
+        'numpy 2.4 takes any negative size as the one unknown dimension: reshape(-2, size) is reshape(-1, size)',
+    'loop_logging:run_chunk:core/NumberReplacer:return NONFINITE_STATE, k + 0, row - row0':
+        "not reached: mj_step warns (BADQPOS/BADQVEL/BADQACC, checked just before) on any non-finite or huge state or "
+        "acceleration and resets it, and |qvel + dt qacc| stays under 2e10 otherwise; the check is a safety net",
     'law_nn:prepare:core/ReplaceFalseWithTrue:P, X, I, _ = pack_network(params, n, beta=np.zeros(n), beta_outside=True, p=1)':
         'nn has no barrier: its compute never reads P[BETA_OUT], the only thing beta_outside sets',
     'law_nn:init:core/ReplaceFalseWithTrue:return {"S": pack_network(params, n, beta=np.zeros(n), beta_outside=True, p=1)[3]}':

@@ -169,6 +169,22 @@ def test_an_exception_inside_the_law_keeps_the_log_and_names_the_line(compiled, 
         assert f["time"].shape == (150,)  # steps 0..149 ran and were logged; step 150 never applied a torque
 
 
+def test_a_law_failing_after_an_event_keeps_exactly_the_rows_before_it(tmp_path, monkeypatch, capsys):
+    """A payload picked up at 0.1 s ends a loop chunk in the middle of the writer's chunk, so the failing chunk
+    starts at row 100 of it: the run must keep rows 0..149 (not count the rows of the earlier chunk twice)."""
+    path = _write(tmp_path, RAISE_AT_STEP_150)
+    body = yaml.safe_load(path.read_text())
+    body["disturbances"] = [{"kind": "payload", "mass": 1.0, "com": [0.0, 0.0, 0.05], "inertia": [0.01] * 3,
+                             "start": 0.1, "end": 0.18}]
+    path.write_text(yaml.safe_dump(body, sort_keys=False))
+    code, err = _run(monkeypatch, capsys, path, tmp_path / "out")
+    assert code == 3 and "gain table exhausted" in err, err
+    with h5py.File(tmp_path / "out" / "case.h5") as f:
+        assert f.attrs["status"] == "failed" and "(step 150)" in f.attrs["status_reason"]
+        np.testing.assert_allclose(f["time"][()], np.arange(150) * 1e-3, rtol=0, atol=1e-12)
+        assert np.abs(f["disturbance/tau_ext"][100:]).max() > 0 == np.abs(f["disturbance/tau_ext"][:100]).max()
+
+
 def test_a_wrong_number_of_torques_fails_the_run(tmp_path, monkeypatch, capsys):
     law = "import numpy as np\ndef control(q):\n    return np.zeros(3)\n"
     path = _write(tmp_path, law, params={})

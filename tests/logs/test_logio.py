@@ -202,3 +202,14 @@ def test_commit_refuses_more_rows_than_the_chunk_has_room_for(tmp_path):
     w.commit(1)  # fills the chunk: written, the next chunk starts empty
     assert w.room == 4 and w.staged == 0 and w.rows == 4
     w.abort()
+
+
+@pytest.mark.parametrize("block", [np.zeros((3, 2)), np.zeros((3, 4)), np.zeros(3), np.zeros((3, 3, 1))])
+def test_append_refuses_a_block_of_another_width_or_shape(tmp_path, block):
+    """Rows are scattered by compiled code without bounds checks: a block that is not (rows, total width) must be
+    refused before it is read (here the total width is 1 + 2)."""
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s"), ("a/b", 2, "m")], chunk_rows=4)
+    with pytest.raises(ValueError, match=r"expected \(rows, 3\)"):
+        w.append(block)
+    assert w.rows == 0
+    w.abort()

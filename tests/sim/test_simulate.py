@@ -90,6 +90,23 @@ def test_divergence_stops_the_run_and_keeps_the_log(tmp_path, write_scenario):
     assert np.all(np.isfinite(log["state/q"]))
 
 
+@pytest.mark.parametrize("case, overrides, reason", [
+    ("range", {"robot": {"armature": "none", "torque_limits": "none"}}, "left its mechanical range"),
+    ("mujoco", {"controller": {"k2": 1e14}, "robot": {"torque_limits": "none"},
+                "simulation": {"joint_range_margin": 1e9}}, "MuJoCo reported"),
+])
+def test_a_divergence_ends_at_the_step_that_failed(tmp_path, write_scenario, case, overrides, reason):
+    """The loop checks the state after each step; the failing step is the last one logged (its row holds the state
+    before it), so at log_every 1 the log has one row per step done and ends at the status time."""
+    path = write_scenario({"duration": 2.0, **overrides}, name=f"div_{case}.yaml")
+    with pytest.raises(SimulationDiverged, match=reason):
+        run(load_scenario(path), tmp_path)
+    log = read_log(tmp_path / f"div_{case}.h5")
+    assert log.attrs["steps"] == len(log.time) and len(log.time) < 2000
+    assert log.attrs["status_time"] == log.time[-1]
+    assert f"(step {len(log.time) - 1})" in log.attrs["status_reason"]
+
+
 def test_infeasible_envelope_is_refused_before_running(tmp_path, write_scenario):
     path = write_scenario({"duration": 1.0, "envelope": {"kind": "affine", "lower": {"scale": 1.0, "offset": 0.1}}},
                           name="bad_env.yaml")
