@@ -26,6 +26,7 @@ MAX_CHUNK_ROWS = 4096
 DEFLATE_LEVEL = 1
 """gzip level of the ``deflate`` storage: level 4-6 saves < 1 % more on these data at 1.3-2.6x the time."""
 
+
 class Staging(NamedTuple):
     """Where the next rows go, for a writer that fills them in place: dataset d's chunk is
     ``flat[offsets[d] : offsets[d] + chunk_rows * spans[d]]``, row-major (chunk_rows, spans[d]); a (T,) dataset has
