@@ -3,15 +3,17 @@
     python benchmarks/bench_process.py [--repeats 3] NAME=TREE[:override,override...] ...
     e.g. python benchmarks/bench_process.py before=/work/main after=. le10=.:simulation.log_every=10
 
-Per repeat: a bare ``mj_step`` loop in a child process (fig1's plant, 90 000 steps, best of two), then for each
-variant ``tvblf run scenarios/paper/fig1_tracking.yaml duration=20`` and ``duration=200`` as child processes of that
-tree (``PYTHONPATH=TREE``, run from /tmp so that the working folder does not shadow it), with the summary printed
-(not ``--quiet``). The marginal cost is (200 s run - 20 s run) / 180 000 steps, wall and CPU time (``os.wait4``),
-against the bare step of the same repeat. The median over repeats is the figure on a shared machine, the range
-shows the noise; the peak RSS of the 200 s run is printed too. Beside the
-median, the ratio of the minima over repeats ((min 200 s run - min 20 s run) / 180 000 / min bare step): this
-machine's speed moves between phases (the same bare loop takes 3.0 or 4.3 us for seconds at a time,
-docs/performance.md), and the minima are each side's cost in the fast phase. ``tvblf bench`` measures the same for its own tree.
+Per repeat and variant (the variants' order alternates between repeats): a bare ``mj_step`` loop (fig1's plant,
+``--bare-steps`` from the same start each time, in one child process kept for the whole benchmark), then
+``tvblf run scenarios/paper/fig1_tracking.yaml duration=20`` and ``duration=LONG`` (default 200) as child processes
+of that tree (``PYTHONPATH=TREE``, run from /tmp so that the working folder does not shadow it), with the summary
+printed (not ``--quiet``), then the bare loop again. The marginal cost is (long run - 20 s run) per extra step (fig1's
+1 ms step), wall and CPU time (``os.wait4``), against the mean of the two bare loops; their difference (the drift)
+says whether the machine's speed held during the repeat (on the AMD machine it changes every ~60 ms,
+docs/performance.md). Printed per variant: the median over repeats with a distribution-free 95 % confidence interval,
+the median over the repeats whose drift is within ``STEADY``, and the ratio of the minima over repeats; the peak RSS
+of the long run. ``--fresh`` deletes the previous log before each run (by default each run writes over the last, as
+a user's re-run does). ``tvblf bench`` measures the same for its own tree.
 """
 
 from __future__ import annotations
