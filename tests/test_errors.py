@@ -500,11 +500,11 @@ def test_write_failure_mid_run_keeps_previous_file(tmp_path, monkeypatch):
     calls = {"n": 0}
     real_write = logio.LogWriter._write_chunk
 
-    def write_chunk(self, valid):  # the second chunk to reach the disk fails (fig1's 20 000 rows: 5 chunks)
+    def write_chunk(self, buf, start, valid):  # the second chunk to reach the disk fails (fig1's 20 000 rows: 5)
         calls["n"] += 1
         if calls["n"] == 2:
             raise OSError(errno.ENOSPC, "No space left on device")
-        real_write(self, valid)
+        real_write(self, buf, start, valid)
 
     monkeypatch.setattr(logio.LogWriter, "_write_chunk", write_chunk)
     with pytest.raises(OutputError, match="writing the log failed \\(No space left on device\\)"):

@@ -166,11 +166,11 @@ def test_rows_written_in_place_then_committed_are_the_rows_appended(tmp_path):
     a.append(rows[5:])
     b = LogWriter(tmp_path / "b.h5", cols, chunk_rows=4, sinks=[lambda v, r0, r1: seen["staging"].append(
         v["c"][r0:r1].copy())])
-    flat, offsets, spans = b.staging
-    assert list(spans) == [1, 2, 3]
+    assert list(b.staging.spans) == [1, 2, 3]
     done = 0
     for take in (3, 1, 2, 2, 3):  # 3 + 1 fills the first chunk, 2 + 2 the second, 3 the last (partial)
         assert take <= b.room and b.staged == done % 4
+        flat, offsets, _ = b.staging  # a full chunk switches buffers: taken again after each commit
         for r in range(take):
             row = rows[done + r]
             flat[offsets[0] + b.staged + r] = row[0]
@@ -213,3 +213,87 @@ def test_append_refuses_a_block_of_another_width_or_shape(tmp_path, block):
         w.append(block)
     assert w.rows == 0
     w.abort()
+
+
+def _slow_writes(monkeypatch, seconds):
+    """Patch the chunk write to take ``seconds`` and to check that its buffer did not change while it ran."""
+    import time
+
+    real = LogWriter._write_chunk
+    log = []
+
+    def write_chunk(self, buf, start, valid):
+        before = buf.flat.copy()
+        time.sleep(seconds)
+        log.append((start, valid, np.array_equal(before, buf.flat), threading.current_thread().name))
+        real(self, buf, start, valid)
+
+    import threading
+
+    monkeypatch.setattr(LogWriter, "_write_chunk", write_chunk)
+    return log
+
+
+def test_a_full_chunk_is_written_on_the_writer_thread_while_the_next_fills_the_other_buffer(tmp_path, monkeypatch):
+    """Rows staged while a full chunk is still being written go to the other buffer, and the chunk being written
+    is not touched: the file holds every row as staged, in order."""
+    log = _slow_writes(monkeypatch, 0.05)
+    cols = [("time", 0, "s"), ("a/b", 2, "m")]
+    w = LogWriter(tmp_path / "x.h5", cols, chunk_rows=3)
+    rows = np.arange(10 * 3, dtype=float).reshape(10, 3)
+    buffers = set()
+    for r in range(10):
+        flat, offsets, _ = w.staging
+        buffers.add(flat.ctypes.data)
+        flat[offsets[0] + w.staged] = rows[r, 0]
+        flat[offsets[1] + 2 * w.staged: offsets[1] + 2 * w.staged + 2] = rows[r, 1:]
+        w.commit(1)
+    w.finish()
+    assert len(buffers) == 2
+    assert [entry[:3] for entry in log] == [(0, 3, True), (3, 3, True), (6, 3, True), (9, 1, True)]
+    assert [entry[3] for entry in log[:3]] == ["tvblf-log-writer"] * 3  # the last, partial chunk: finish's thread
+    with h5py.File(tmp_path / "x.h5") as f:
+        np.testing.assert_array_equal(f["time"][()], rows[:, 0])
+        np.testing.assert_array_equal(f["a/b"][()], rows[:, 1:])
+
+
+def test_a_write_error_on_the_writer_thread_reaches_the_caller_and_abort_leaves_no_file(tmp_path, monkeypatch):
+    import errno
+
+    def write_chunk(self, buf, start, valid):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(LogWriter, "_write_chunk", write_chunk)
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s")], chunk_rows=2)
+    w.append(np.zeros((2, 1)))  # the first chunk is handed to the thread: its error comes at the next wait
+    with pytest.raises(OSError, match="No space"):
+        w.append(np.zeros((2, 1)))
+    w.abort()
+    assert list(tmp_path.iterdir()) == []
+    w2 = LogWriter(tmp_path / "y.h5", [("time", 0, "s")], chunk_rows=2)
+    w2.append(np.zeros((2, 1)))
+    with pytest.raises(OSError, match="No space"):
+        w2.finish()  # or at finish, when no chunk follows
+    w2.abort()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_attributes_wait_for_the_chunks_so_files_are_byte_for_byte_reproducible(tmp_path, monkeypatch):
+    """Metadata written while a chunk is still on the writer's thread would land in the file in another order;
+    set_attrs waits, so a slow writer thread gives the bytes of writes done in line (no thread)."""
+    from tvblf_cli.logs import background
+
+    def write(path):
+        w = LogWriter(path, [("time", 0, "s"), ("a", 2, "m")], chunk_rows=4)
+        w.append(np.arange(18, dtype=float).reshape(6, 3))  # the first chunk goes to the thread, 2 rows wait
+        w.set_attrs({"status": "completed", "notes": "x" * 100_000})  # dense storage: file space of its own
+        w.file.require_group("controller")
+        w.set_attrs({"kind": "tvblf"}, where="controller")
+        w.finish()
+        return path.read_bytes()
+
+    with monkeypatch.context() as m:
+        m.setattr(background.Background, "submit", lambda self, job: job())  # every write done in line
+        inline = write(tmp_path / "inline.h5")
+    _slow_writes(monkeypatch, 0.05)
+    assert write(tmp_path / "slow.h5") == inline

@@ -184,3 +184,11 @@ def test_simulate_refuses_a_writer_laid_out_for_another_plant(tmp_path):
     with pytest.raises(ValueError, match="log_columns"):
         simulate(plant, w)
     w.abort()
+
+
+def test_the_compiled_loop_releases_the_gil():
+    """The log writer's thread writes a full chunk while the loop fills the next one (tvblf_cli/logs/background.py):
+    that overlap needs the loop compiled with nogil."""
+    from tvblf_cli.sim import loop
+
+    assert loop.run_chunk.targetoptions.get("nogil") is True

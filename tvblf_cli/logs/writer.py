@@ -1,7 +1,8 @@
 """Writing a run log: streamed while the run goes, atomically renamed over the target when it ends, so an
 interrupted or killed run never leaves a partial file under the final name and never damages a previous log there.
 
-Rows arrive in float64 and wait in one chunk per dataset; a full chunk goes to disk as is (``write_direct_chunk``).
+Rows arrive in float64 and wait in one chunk per dataset; a full chunk goes to disk as is (``write_direct_chunk``), on
+a second thread (:mod:`tvblf_cli.logs.background`) while the next rows fill a second set of chunks.
 Rows come either as row-major blocks (:meth:`LogWriter.append`) or are written in place into the chunks by the
 compiled loop (:meth:`LogWriter.staging`, then :meth:`LogWriter.commit`).
 Chunks are sized from the run's expected rows, so a short run's file is as long as its content; storage options
@@ -14,11 +15,13 @@ from __future__ import annotations
 import json
 import os
 import zlib
+from functools import partial
 from pathlib import Path
 from typing import Any, Callable, Collection, NamedTuple, Sequence
 
 import numpy as np
 
+from tvblf_cli.logs.background import Background, start_writeback
 from tvblf_cli.logs.targets import temporary_path
 
 MAX_CHUNK_ROWS = 4096
@@ -76,16 +79,13 @@ class LogWriter:
         self._sinks = list(sinks)
         self._written = 0
         self._staged = 0
-        # Every dataset's next chunk, side by side in one flat buffer (rows not yet on disk wait here).
+        # Every dataset's next chunk, side by side in one flat buffer (rows not yet on disk wait here). Two such
+        # buffers: while a full one goes to disk on the writer's thread, the loop fills the other.
         spans = [max(width, 1) for _, width, _ in columns]
         self._spans = np.array(spans, dtype=np.int64)
         self._col0 = np.concatenate([[0], np.cumsum(spans)[:-1]]).astype(np.int64)
         self._offsets = self._col0 * cr
-        self._flat = np.zeros(sum(spans) * cr)
-        self._chunks: list[np.ndarray] = []
-        self._single: list[np.ndarray | None] = []
-        self.views: dict[str, np.ndarray] = {}
-        for (name, width, units), off, span in zip(columns, self._offsets, spans):
+        for name, width, units in columns:
             shape = (0,) if width == 0 else (0, width)
             maxshape = (None,) if width == 0 else (None, width)
             chunks = (cr,) if width == 0 else (cr, width)
@@ -95,10 +95,9 @@ class LogWriter:
                                            dtype="f4" if single else "f8", **filters)
             ds.attrs["units"] = units
             self._datasets.append(ds)
-            chunk = self._flat[off:off + cr * span].reshape(chunks)
-            self._chunks.append(chunk)
-            self._single.append(np.zeros(chunks, dtype=np.float32) if single else None)
-            self.views[name] = chunk
+        self._buffers = [_Chunks(columns, self._offsets, spans, cr, float32) for _ in range(2)]
+        self._buf = self._buffers[0]
+        self._thread: Background | None = None
 
     @property
     def rows(self) -> int:
@@ -121,11 +120,19 @@ class LogWriter:
 
     @property
     def staging(self) -> Staging:
-        """The chunk buffer, for writing rows in place; :meth:`commit` them after."""
-        return Staging(self._flat, self._offsets, self._spans)
+        """The chunk buffer, for writing rows in place; :meth:`commit` them after. A commit that fills the chunk
+        hands it to the writer's thread and switches to the other buffer: take ``staging`` again after each commit."""
+        return Staging(self._buf.flat, self._offsets, self._spans)
+
+    @property
+    def views(self) -> dict[str, np.ndarray]:
+        """Every dataset's current chunk (rows ``0 .. staged - 1`` hold data), by name."""
+        return self._buf.views
 
     @property
     def file(self) -> Any:
+        """The open HDF5 file, once every chunk handed to the writer's thread is on disk."""
+        self._drain()
         return self._file
 
     def add_sink(self, sink: RowSink) -> None:
@@ -136,7 +143,7 @@ class LogWriter:
 
         Rows are scattered into every dataset's next chunk in one compiled pass (:mod:`tvblf_cli.logs.stream`), and a
         full chunk goes to disk as is with ``write_direct_chunk``: HDF5's general write path (selections, chunk
-        cache, a second copy) cost about twice as much per byte (docs/performance.md). Memory stays at one chunk
+        cache, a second copy) cost about twice as much per byte (docs/performance.md). Memory stays at two chunks
         of every dataset whatever the run's length; rows short of a chunk are written by :meth:`finish`.
         """
         from tvblf_cli.logs.stream import split_rows
@@ -148,7 +155,7 @@ class LogWriter:
         pos = 0
         while pos < rows:
             take = min(self.room, rows - pos)
-            split_rows(block, pos, take, self._staged, self._col0, self._spans, self._offsets, self._flat)
+            split_rows(block, pos, take, self._staged, self._col0, self._spans, self._offsets, self._buf.flat)
             self.commit(take)
             pos += take
 
@@ -159,18 +166,38 @@ class LogWriter:
             raise ValueError(f"LogWriter.commit: {rows} rows; the chunk has room for 0..{self.room}")
         if rows == 0:
             return
+        buf = self._buf
         for sink in self._sinks:
-            sink(self.views, self._staged, self._staged + rows)
+            sink(buf.views, self._staged, self._staged + rows)
         self._staged += rows
         if self._staged == self.chunk_rows:
-            self._write_chunk(self.chunk_rows)
+            # The full chunk goes to disk on the writer's thread while the loop fills the other buffer (the compiled
+            # loop releases the GIL). The other buffer's own write, one chunk earlier, must be done first.
+            if self._thread is None:
+                self._thread = Background()
+            self._thread.wait()
+            self._thread.submit(partial(self._write_out, buf, self._written, self.chunk_rows))
+            self._written += self.chunk_rows
+            self._buf = self._buffers[1] if buf is self._buffers[0] else self._buffers[0]
             self._staged = 0
 
-    def _write_chunk(self, valid: int) -> None:
-        """Write the first ``valid`` staged rows as the next chunk of every dataset (valid < chunk_rows: the last)."""
-        start = self._written
+    def _write_out(self, buf: "_Chunks", start: int, valid: int) -> None:
+        """The writer thread's job: one full chunk of every dataset, then the kernel is asked to start writing the
+        file out (see :data:`tvblf_cli.logs.background.start_writeback`)."""
+        self._write_chunk(buf, start, valid)
+        if start_writeback is not None:
+            start_writeback(self._file.id.get_vfd_handle())
+
+    def _drain(self) -> None:
+        """Wait until every chunk handed to the writer's thread is on disk; its error, if any, is raised here."""
+        if self._thread is not None:
+            self._thread.wait()
+
+    def _write_chunk(self, buf: "_Chunks", start: int, valid: int) -> None:
+        """Write the first ``valid`` rows of ``buf`` as rows ``start ..`` of every dataset (valid < chunk_rows: the
+        last chunk)."""
         end = start + valid
-        for ds, (_, width, _), chunk, single in zip(self._datasets, self._columns, self._chunks, self._single):
+        for ds, (_, width, _), chunk, single in zip(self._datasets, self._columns, buf.chunks, buf.single):
             dsid = ds.id  # the low-level calls: h5py's Dataset.resize costs ~10 us of Python per call
             dsid.set_extent((end,) if width == 0 else (end, width))
             if valid < len(chunk):
@@ -182,21 +209,24 @@ class LogWriter:
             if self._deflate:
                 data = _shuffle_deflate(data)
             dsid.write_direct_chunk((start,) if width == 0 else (start, 0), data)
-        self._written = end
 
     def _flush_rows(self) -> None:
         """Write the staged rows as a last, partial chunk (only :meth:`finish` calls this: nothing may follow)."""
+        self._drain()
         if self._staged:
-            self._write_chunk(self._staged)
+            self._write_chunk(self._buf, self._written, self._staged)
+            self._written += self._staged
             self._staged = 0
 
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
+        self._drain()  # metadata after the chunks, in the same order as without the thread (reproducible files)
         target = self._file[where] if where != "/" else self._file
         for key, value in attrs.items():
             target.attrs[key] = _attr_value(value)
 
     def finish(self) -> Path:
         self._flush_rows()
+        self._stop_thread()
         self._file.flush()
         self._file.close()
         # os.replace, not a cheaper rename-aside: over an existing log, ext4 (auto_da_alloc) writes the new file's
@@ -205,11 +235,40 @@ class LogWriter:
         os.replace(self.tmp_path, self.final_path)
         return self.final_path
 
+    def _stop_thread(self) -> None:
+        """End the writer's thread (after its last job; that job's error is raised here)."""
+        if self._thread is not None:
+            thread, self._thread = self._thread, None
+            thread.close()
+
     def abort(self) -> None:
+        """Close and delete the temporary file. A write error still pending on the writer's thread is dropped: the
+        run is abandoned (its caller reports why)."""
         try:
+            try:
+                self._stop_thread()
+            except Exception:
+                pass
             self._file.close()
         finally:
             self.tmp_path.unlink(missing_ok=True)
+
+
+class _Chunks:
+    """One chunk of every dataset, side by side in one flat float64 buffer (see :class:`Staging`)."""
+
+    def __init__(self, columns: list[tuple[str, int, str]], offsets: np.ndarray, spans: list[int], rows: int,
+                 float32: Collection[str]) -> None:
+        self.flat = np.zeros(sum(spans) * rows)
+        self.chunks: list[np.ndarray] = []
+        self.single: list[np.ndarray | None] = []
+        self.views: dict[str, np.ndarray] = {}
+        for (name, width, _), off, span in zip(columns, offsets, spans):
+            shape = (rows,) if width == 0 else (rows, width)
+            chunk = self.flat[off:off + rows * span].reshape(shape)
+            self.chunks.append(chunk)
+            self.single.append(np.zeros(shape, dtype=np.float32) if name in float32 and name != "time" else None)
+            self.views[name] = chunk
 
 
 def _shuffle_deflate(chunk: np.ndarray) -> bytes:

@@ -282,7 +282,6 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     # write out of bounds, not fail).
     if writer.columns != log_columns(plant):
         raise ValueError("simulate: the writer's columns are not this plant's log_columns()")
-    area = writer.staging
     k = 0
     status, reason, failed = "completed", "", -1
     while k < plant.n_steps:
@@ -291,6 +290,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
         # Rows are logged at the steps that are multiples of log_every: at most writer.room of them in [k, k1).
         k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps),
                  (-(-k // le) + writer.room) * le)
+        area = writer.staging  # two buffers take turns: a full one is written out while the loop fills the other
         code, k_next, rows = loop.run_chunk(
             fn, m._address, d._address, d.qpos[:n], d.qvel[:n], d.qacc[:n], d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,

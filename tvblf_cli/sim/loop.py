@@ -94,7 +94,8 @@ def _put(flat, offsets, block, row, n, values):  # type: ignore[no-untyped-def]
         flat[base + i] = values[i]
 
 
-@njit(cache=True)
+# nogil: while the loop runs, the log writer's thread writes the previous chunk (tvblf_cli/logs/background.py).
+@njit(cache=True, nogil=True)
 def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
               k0, k1, dt, ctrl_every, log_every,
               ref_kind, ref_P, env_kind, env_P,

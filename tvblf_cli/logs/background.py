@@ -1,0 +1,104 @@
+"""The log writer's second thread: full chunks go to disk there while the compiled loop (which releases the GIL)
+fills the next ones, and the kernel is asked to start writing them out as they come.
+
+Writing a chunk (HDF5's call overhead, the copy into the page cache) cost 0.3-0.7 us per logged row on the loop's
+thread, a tenth to a fifth of a bare ``mj_step``. On a second core it overlaps the loop. docs/performance.md,
+section 7, "The chunks are written on a second thread", has the measurements.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import sys
+import threading
+from typing import Callable
+
+_SYNC_FILE_RANGE_WRITE = 2  # <linux/fs.h>: start writeback of the range's dirty pages, do not wait for it
+
+
+def _sync_file_range() -> Callable[[int], None] | None:
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        fn = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True).sync_file_range
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = (ctypes.c_int, ctypes.c_int64, ctypes.c_int64, ctypes.c_uint)
+    fn.restype = ctypes.c_int
+
+    def start(fd: int) -> None:
+        fn(fd, 0, 0, _SYNC_FILE_RANGE_WRITE)  # a failure only means the data is written out later, at the rename
+
+    return start
+
+
+start_writeback = _sync_file_range()
+"""``start_writeback(fd)``: ask the kernel to begin writing the file's dirty pages out now, without waiting
+(Linux's ``sync_file_range``; None elsewhere). Not for durability: so that the rename over a previous log, which
+on ext4 flushes the new file first, finds most of it written (it took 90-110 ms for a 236 MB log otherwise), and
+so that an hour's log does not pile up gigabytes of dirty pages."""
+
+
+class Background:
+    """One worker thread running one job at a time. A job's exception is raised by the next :meth:`wait` (or
+    :meth:`close`), in the caller's thread."""
+
+    def __init__(self, name: str = "tvblf-log-writer") -> None:
+        self._job: Callable[[], None] | None = None
+        self._error: BaseException | None = None
+        self._closed = False
+        self._cond = threading.Condition()
+        # A daemon thread, so that an interpreter exit in the middle of a run does not hang on it.
+        self._thread = threading.Thread(target=self._serve, name=name, daemon=True)
+        self._thread.start()
+
+    def _serve(self) -> None:
+        while True:
+            with self._cond:
+                while self._job is None and not self._closed:
+                    self._cond.wait()
+                if self._job is None:
+                    return
+                job = self._job
+            error: BaseException | None = None
+            try:
+                job()
+            except BaseException as exc:
+                error = exc
+            with self._cond:
+                self._error = error
+                self._job = None
+                self._cond.notify_all()
+
+    @property
+    def busy(self) -> bool:
+        with self._cond:
+            return self._job is not None
+
+    def submit(self, job: Callable[[], None]) -> None:
+        """Run ``job`` on the thread; the previous job must have been waited for."""
+        with self._cond:
+            if self._closed or self._job is not None or self._error is not None:
+                raise RuntimeError("Background.submit: closed, busy, or an earlier job's error not yet raised")
+            self._job = job
+            self._cond.notify_all()
+
+    def wait(self) -> None:
+        """Return when no job is running; raise the finished job's exception, once."""
+        with self._cond:
+            while self._job is not None:
+                self._cond.wait()
+            error, self._error = self._error, None
+        if error is not None:
+            raise error
+
+    def close(self) -> None:
+        """Wait for the running job (raising its error), then end the thread."""
+        try:
+            self.wait()
+        finally:
+            with self._cond:
+                self._closed = True
+                self._cond.notify_all()
+            self._thread.join()
