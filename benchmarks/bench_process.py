@@ -11,6 +11,7 @@ printed (not ``--quiet``), then the bare loop again. The marginal cost is (long 
 1 ms step), wall and CPU time (``os.wait4``), against the mean of the two bare loops; their difference (the drift)
 says whether the machine's speed held during the repeat (on the AMD machine it changes every ~60 ms,
 docs/performance.md). Printed per variant: the median over repeats with a distribution-free 95 % confidence interval,
+the same from the medians of the long runs, the short runs and the bare loops (less exposed to one slow start-up),
 the median over the repeats whose drift is within ``STEADY``, and the ratio of the minima over repeats; the peak RSS
 of the long run. ``--fresh`` deletes the previous log before each run (by default each run writes over the last, as
 a user's re-run does). ``tvblf bench`` measures the same for its own tree.
@@ -131,7 +132,8 @@ def main() -> None:
                 drift = abs(b1[0] - b2[0]) / min(b1[0], b2[0])
                 marginal, marginal_cpu = (w2 - w1) / extra, (c2 - c1) / extra
                 results[name].append({"ratio": marginal / bw, "cpu_ratio": marginal_cpu / bc, "rss": rss,
-                                      "short": w1, "long": w2, "bare": min(b1[0], b2[0]), "steady": drift <= STEADY})
+                                      "short": w1, "long": w2, "bare": min(b1[0], b2[0]), "bare_mean": bw,
+                                      "steady": drift <= STEADY})
                 print(f"repeat {r} {name}: bare {b1[0] * 1e6:.2f} / {b2[0] * 1e6:.2f} us (drift {drift:.0%}); "
                       f"20 s {w1:.2f} s, {args.long:g} s {w2:.2f} s; marginal {marginal * 1e6:.2f} us = "
                       f"{marginal / bw:.2f}x (CPU {marginal_cpu * 1e6:.2f} us = {marginal_cpu / bc:.2f}x); peak RSS "
@@ -144,8 +146,12 @@ def main() -> None:
         cpu = [x["cpu_ratio"] for x in use]
         minima = (min(x["long"] for x in rows) - min(x["short"] for x in rows)) / extra / min(x["bare"] for x in rows)
         lo, hi = median_ci([x["ratio"] for x in rows])
+        # Less exposed to one slow start-up than the per-repeat differences: the long and short runs' own medians.
+        of_medians = (statistics.median(x["long"] for x in rows) - statistics.median(x["short"] for x in rows)) \
+            / extra / statistics.median(x["bare_mean"] for x in rows)
         print(f"{name}: over all {len(rows)} repeats, median {statistics.median(x['ratio'] for x in rows):.2f}x, 95 % "
-              f"confidence interval of the median {lo:.2f}-{hi:.2f}x")
+              f"confidence interval of the median {lo:.2f}-{hi:.2f}x; from the medians of the long run, the short "
+              f"run and the bare step {of_medians:.2f}x")
         print(f"{name}: marginal / bare over the {len(steady)} of {len(rows)} repeats with a steady bare step"
               f"{'' if steady else ' (none: over all)'}: median {statistics.median(wall):.2f}x (range "
               f"{min(wall):.2f}-{max(wall):.2f}), CPU median {statistics.median(cpu):.2f}x; over all repeats: median "

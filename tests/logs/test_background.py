@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 
 import pytest
@@ -75,3 +76,50 @@ def test_start_writeback_leaves_the_file_as_it_was(tmp_path):
         f.flush()
         start_writeback(f.fileno())
     assert p.read_bytes() == b"abc" * 1000
+
+
+def test_hold_previous_opens_only_a_regular_file(tmp_path):
+    from tvblf_cli.logs.background import hold_previous
+
+    f = tmp_path / "old.h5"
+    f.write_bytes(b"old")
+    (tmp_path / "link.h5").symlink_to(f)
+    (tmp_path / "dir.h5").mkdir()
+    assert hold_previous(tmp_path / "missing.h5") is None
+    assert hold_previous(tmp_path / "link.h5") is None  # os.replace would replace the link, not its target
+    assert hold_previous(tmp_path / "dir.h5") is None
+    fd = hold_previous(f)
+    assert fd is not None
+    try:
+        assert os.read(fd, 10) == b"old"
+    finally:
+        os.close(fd)
+
+
+def _open_fds() -> set[str]:
+    return set(os.listdir("/proc/self/fd"))
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc")
+def test_a_log_written_over_another_replaces_it_and_the_old_file_is_closed_soon_after(tmp_path):
+    """finish holds the previous log open across the rename and closes it on another thread: the new content is
+    in place at once, and no descriptor is left behind."""
+    import time
+
+    import h5py
+    import numpy as np
+
+    from tvblf_cli.logs import LogWriter
+
+    final = tmp_path / "x.h5"
+    final.write_bytes(b"previous")
+    before = _open_fds()
+    w = LogWriter(final, [("time", 0, "s")], chunk_rows=4)
+    w.append(np.arange(10.0).reshape(10, 1))
+    w.finish()
+    with h5py.File(final) as f:
+        np.testing.assert_array_equal(f["time"][()], np.arange(10.0))
+    deadline = time.monotonic() + 5
+    while _open_fds() - before and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not (_open_fds() - before)

@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
+import stat
 import sys
 import threading
+from pathlib import Path
 from typing import Callable
 
 _SYNC_FILE_RANGE_WRITE = 2  # <linux/fs.h>: start writeback of the range's dirty pages, do not wait for it
@@ -38,6 +41,33 @@ start_writeback = _sync_file_range()
 (Linux's ``sync_file_range``; None elsewhere). Not for durability: so that the rename over a previous log, which
 on ext4 flushes the new file first, finds most of it written (it took 90-110 ms for a 236 MB log otherwise), and
 so that an hour's log does not pile up gigabytes of dirty pages."""
+
+
+def hold_previous(path: Path) -> int | None:
+    """A read-only descriptor of the regular file at ``path`` (None if there is none, or it cannot be opened), so
+    that renaming a new file over it does not also free it: see :func:`close_later`. POSIX only (Windows does not
+    rename over an open file)."""
+    if os.name != "posix":
+        return None
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return None
+    try:
+        if stat.S_ISREG(os.fstat(fd).st_mode):
+            return fd
+    except OSError:
+        pass
+    os.close(fd)
+    return None
+
+
+def close_later(fd: int) -> None:
+    """Close ``fd`` on a short-lived daemon thread. When it is the last reference to a log that a rename has just
+    replaced, the close frees that file (its blocks and page cache: about 40 ms for a 236 MB log here, 0.2 us for
+    each step of a 200 s run); done aside, it overlaps what the process does next. If the process exits first,
+    the kernel closes it then."""
+    threading.Thread(target=os.close, args=(fd,), name="tvblf-free-previous-log", daemon=True).start()
 
 
 class Background:

@@ -21,7 +21,7 @@ from typing import Any, Callable, Collection, NamedTuple, Sequence
 
 import numpy as np
 
-from tvblf_cli.logs.background import Background, start_writeback
+from tvblf_cli.logs.background import Background, close_later, hold_previous, start_writeback
 from tvblf_cli.logs.targets import temporary_path
 
 MAX_CHUNK_ROWS = 4096
@@ -230,9 +230,15 @@ class LogWriter:
         self._file.flush()
         self._file.close()
         # os.replace, not a cheaper rename-aside: over an existing log, ext4 (auto_da_alloc) writes the new file's
-        # blocks out before the rename is committed, so a power cut leaves the old log or the complete new one. It
-        # costs 70-110 ms for 236 MB here (docs/performance.md, section 7), paid only when a log is replaced.
-        os.replace(self.tmp_path, self.final_path)
+        # blocks out before the rename is committed, so a power cut leaves the old log or the complete new one. The
+        # writer thread's start_writeback has written most of it by now. The previous log is held open across the
+        # rename, so that freeing it happens on another thread (docs/performance.md, section 7).
+        previous = hold_previous(self.final_path)
+        try:
+            os.replace(self.tmp_path, self.final_path)
+        finally:
+            if previous is not None:
+                close_later(previous)
         return self.final_path
 
     def _stop_thread(self) -> None:
