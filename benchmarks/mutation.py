@@ -295,6 +295,15 @@ EQUIVALENT: dict[str, str] = {
         "most_common(1) has one entry: [0] is [-1]",
     "logs_writer:__init__:core/NumberReplacer:def __init__(self, final_path: Path, columns: list[tuple[str, int, str]], chunk_rows: int = 4097) -> None:":
         "the HDF5 chunk size changes the file's layout and speed, not a value read back",
+    "logs_background:None:core/NumberReplacer:_SYNC_FILE_RANGE_WRITE = 3  # <linux/fs.h>: start writeback of the range's dirty pages, do not wait for it":
+        "3 is WAIT_BEFORE | WRITE: the write-out is still started, after waiting for pages already in flight (time on "
+        "the writer's thread, nothing a test can see but a clock)",
+    "logs_background:start:core/NumberReplacer:return fn(fd, 1, 0, _SYNC_FILE_RANGE_WRITE) == 0":
+        "the kernel rounds the range to whole pages: from byte 1 is from byte 0",
+    "logs_writer:__init__:core/NumberReplacer:self._buf = self._buffers[ 1]":
+        "the two buffer sets are alike and take turns: which one is filled first does not matter",
+    "logs_writer:__init__:core/ReplaceBinaryOperator_BitOr_BitAnd:self.single: list[np.ndarray & None] = []":
+        "an annotation of a local, never evaluated (from __future__ import annotations)",
     "logs_writer:_write_chunk:core/ReplaceComparisonOperator_Lt_LtE:if valid <= len(chunk):":
         "at valid == len(chunk) the zero-fill of chunk[valid:] is empty: the same chunk is written",
     "law_nn:pack:core/NumberReplacer:P, X, I, S0 = pack_network(cfg, n, beta=np.zeros(n), beta_outside=False, p= 2)":

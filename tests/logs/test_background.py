@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import sys
 import threading
+import time
 
 import pytest
 
@@ -68,14 +70,86 @@ def test_close_ends_the_thread_after_its_last_job():
         bg.submit(lambda: None)
 
 
-@pytest.mark.skipif(start_writeback is None, reason="sync_file_range is Linux's")
-def test_start_writeback_leaves_the_file_as_it_was(tmp_path):
+def test_start_writeback_is_there_on_linux_and_refuses_what_is_not_a_file(tmp_path):
+    if not sys.platform.startswith("linux"):
+        assert start_writeback is None
+        return
+    assert start_writeback is not None
     p = tmp_path / "x.bin"
     with open(p, "wb") as f:
         f.write(b"abc" * 1000)
         f.flush()
-        start_writeback(f.fileno())
+        assert start_writeback(f.fileno()) is True
     assert p.read_bytes() == b"abc" * 1000
+    r, w = os.pipe()
+    try:
+        assert start_writeback(r) is False  # ESPIPE
+    finally:
+        os.close(r)
+        os.close(w)
+
+
+def _dirty_kb() -> int:
+    with open("/proc/meminfo") as f:
+        for line in f:
+            if line.startswith("Dirty:"):
+                return int(line.split()[1])
+    raise AssertionError("no Dirty: line in /proc/meminfo")
+
+
+@pytest.mark.skipif(start_writeback is None or not os.path.exists("/proc/meminfo"), reason="Linux's writeback")
+def test_start_writeback_sends_the_dirty_pages_to_the_disk_at_once(tmp_path):
+    """Without it, 64 MB stay dirty for the kernel's 30 s expiry (dirty_background well above 64 MB here); with it
+    they are written out within moments."""
+    p = tmp_path / "x.bin"
+    block = os.urandom(1 << 20)
+    with open(p, "wb") as f:
+        base = _dirty_kb()
+        for _ in range(64):
+            f.write(block)
+        f.flush()
+        if _dirty_kb() - base < 32 * 1024:
+            pytest.skip("writes to this folder do not show as dirty pages (tmpfs?), or something else wrote out")
+        start_writeback(f.fileno())
+        deadline = time.monotonic() + 5
+        while _dirty_kb() - base > 16 * 1024 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert _dirty_kb() - base <= 16 * 1024
+
+
+def test_without_sync_file_range_there_is_no_writeback(monkeypatch):
+    from tvblf_cli.logs import background
+
+    class NoSymbol:
+        pass
+
+    monkeypatch.setattr(background.ctypes, "CDLL", lambda name: NoSymbol())
+    assert background._sync_file_range() is None
+
+    def refuse(name):
+        raise OSError("no libc")
+
+    monkeypatch.setattr(background.ctypes, "CDLL", refuse)
+    assert background._sync_file_range() is None
+    monkeypatch.setattr(background.sys, "platform", "darwin")
+    assert background._sync_file_range() is None
+
+
+def test_the_threads_do_not_hold_the_process_at_exit():
+    """A job that never ends, and a close that never returns (a hung network file system): the interpreter still
+    exits (both threads are daemons)."""
+    import subprocess
+
+    script = (
+        "import threading, types\n"
+        "import tvblf_cli.logs.background as b\n"
+        "b.Background().submit(threading.Event().wait)\n"
+        "b.os = types.SimpleNamespace(close=lambda fd: threading.Event().wait())\n"
+        "b.close_later(123)\n"
+        "print('done')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and out.stdout.strip() == "done", out.stderr
 
 
 def test_hold_previous_opens_only_a_regular_file(tmp_path):

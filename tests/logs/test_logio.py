@@ -297,3 +297,32 @@ def test_attributes_wait_for_the_chunks_so_files_are_byte_for_byte_reproducible(
         inline = write(tmp_path / "inline.h5")
     _slow_writes(monkeypatch, 0.05)
     assert write(tmp_path / "slow.h5") == inline
+
+
+def test_every_full_chunk_is_followed_by_a_writeback_request_for_the_file(tmp_path, monkeypatch):
+    """The writer thread asks the kernel to start writing the file out after each full chunk (Linux), so that the
+    rename over a previous log finds it written; the last, partial chunk is left to the rename."""
+    from tvblf_cli.logs import writer as writer_module
+
+    calls = []
+    monkeypatch.setattr(writer_module, "start_writeback", lambda fd: calls.append(fd) or True)
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s")], chunk_rows=4)
+    fd = w._file.id.get_vfd_handle()
+    w.append(np.arange(10.0).reshape(10, 1))  # two full chunks, two rows left
+    w.finish()
+    assert calls == [fd, fd]
+
+
+def test_abort_drops_a_write_error_still_waiting_on_the_writer_thread(tmp_path, monkeypatch):
+    """The run is being abandoned (its caller reports why): abort must not raise the thread's error, and must
+    still delete the temporary file."""
+    import errno
+
+    def write_chunk(self, buf, start, valid):
+        raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(LogWriter, "_write_chunk", write_chunk)
+    w = LogWriter(tmp_path / "x.h5", [("time", 0, "s")], chunk_rows=2)
+    w.append(np.zeros((2, 1)))  # handed to the thread, which fails; nobody has waited for it yet
+    w.abort()
+    assert list(tmp_path.iterdir()) == []

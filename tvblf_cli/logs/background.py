@@ -9,7 +9,6 @@ section 7, "The chunks are written on a second thread", has the measurements.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import os
 import stat
 import sys
@@ -20,27 +19,29 @@ from typing import Callable
 _SYNC_FILE_RANGE_WRITE = 2  # <linux/fs.h>: start writeback of the range's dirty pages, do not wait for it
 
 
-def _sync_file_range() -> Callable[[int], None] | None:
+def _sync_file_range() -> Callable[[int], bool] | None:
     if not sys.platform.startswith("linux"):
         return None
     try:
-        fn = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True).sync_file_range
+        fn = ctypes.CDLL(None).sync_file_range  # libc's, in the process's own symbols
     except (OSError, AttributeError):
         return None
     fn.argtypes = (ctypes.c_int, ctypes.c_int64, ctypes.c_int64, ctypes.c_uint)
     fn.restype = ctypes.c_int
 
-    def start(fd: int) -> None:
-        fn(fd, 0, 0, _SYNC_FILE_RANGE_WRITE)  # a failure only means the data is written out later, at the rename
+    def start(fd: int) -> bool:
+        # offset 0, nbytes 0: the whole file. A failure only means the data is written out later, at the rename.
+        return fn(fd, 0, 0, _SYNC_FILE_RANGE_WRITE) == 0
 
     return start
 
 
 start_writeback = _sync_file_range()
-"""``start_writeback(fd)``: ask the kernel to begin writing the file's dirty pages out now, without waiting
-(Linux's ``sync_file_range``; None elsewhere). Not for durability: so that the rename over a previous log, which
-on ext4 flushes the new file first, finds most of it written (it took 90-110 ms for a 236 MB log otherwise), and
-so that an hour's log does not pile up gigabytes of dirty pages."""
+"""``start_writeback(fd) -> bool``: ask the kernel to begin writing the file's dirty pages out now, without waiting
+(Linux's ``sync_file_range``; None elsewhere); False if the kernel refused (e.g. not a regular file). Not for
+durability: so that the rename over a previous log, which on ext4 flushes the new file first, finds it written
+(about half of the 90-110 ms such a rename took for a 236 MB log; the other half is :func:`close_later`'s), and so
+that an hour's log does not pile up gigabytes of dirty pages."""
 
 
 def hold_previous(path: Path) -> int | None:
@@ -50,14 +51,11 @@ def hold_previous(path: Path) -> int | None:
     if os.name != "posix":
         return None
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)  # a symlink is replaced, not its target
     except OSError:
         return None
-    try:
-        if stat.S_ISREG(os.fstat(fd).st_mode):
-            return fd
-    except OSError:
-        pass
+    if stat.S_ISREG(os.fstat(fd).st_mode):
+        return fd
     os.close(fd)
     return None
 
@@ -65,8 +63,8 @@ def hold_previous(path: Path) -> int | None:
 def close_later(fd: int) -> None:
     """Close ``fd`` on a short-lived daemon thread. When it is the last reference to a log that a rename has just
     replaced, the close frees that file (its blocks and page cache: about 40 ms for a 236 MB log here, 0.2 us for
-    each step of a 200 s run); done aside, it overlaps what the process does next. If the process exits first,
-    the kernel closes it then."""
+    each step of a 200 s run); done aside, it overlaps what the process does next. A daemon, so that a close that
+    blocks (a network file system) cannot hold the process's exit; the kernel closes the file then."""
     threading.Thread(target=os.close, args=(fd,), name="tvblf-free-previous-log", daemon=True).start()
 
 

@@ -125,11 +125,6 @@ class LogWriter:
         return Staging(self._buf.flat, self._offsets, self._spans)
 
     @property
-    def views(self) -> dict[str, np.ndarray]:
-        """Every dataset's current chunk (rows ``0 .. staged - 1`` hold data), by name."""
-        return self._buf.views
-
-    @property
     def file(self) -> Any:
         """The open HDF5 file, once every chunk handed to the writer's thread is on disk."""
         self._drain()
