@@ -4,7 +4,8 @@ Layout (docs/log-format.md): root attributes with the schema version and provena
 quantity, time-major, shape (T,) for ``time`` and (T, n) for the rest, each with a ``units`` attribute.
 
 ``format.py`` what a log must hold, ``targets.py`` output-file checks, ``writer.py`` the streaming atomic writer (its
-compiled row scatter in ``stream.py``, its chunk-writing thread in ``background.py``), ``reader.py`` the checked reader. The public names are re-exported here.
+compiled row scatter in ``stream.py``, its chunk-writing thread in ``background.py``), ``reader.py`` the checked
+reader. The public names are re-exported here.
 """
 
 from tvblf_cli.logs.format import REQUIRED_ATTRS, REQUIRED_DATASETS, STATUSES
