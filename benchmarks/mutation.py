@@ -70,11 +70,11 @@ LEAN_LOGS_K = "not compare_exits and not plot_exits and not real_process"
 """The damaged-log cases through the commands repeat read_log's own cases at ten times the cost per mutant."""
 
 TARGETS: tuple[Target, ...] = (
-    Target("reference", "tvblf_cli/sim/reference.py",
+    Target("reference", "tvblf_cli/tasks/reference.py",
            ("tests/sim/test_reference.py",
             "tests/test_properties.py::test_reference_derivatives_match_finite_differences"),
            scope=("pack", "evaluate", "_sample_into", "sample")),
-    Target("envelope", "tvblf_cli/sim/envelope.py",
+    Target("envelope", "tvblf_cli/tasks/envelope.py",
            ("tests/sim/test_envelope.py", "tests/test_properties.py::test_envelope_rates_match_finite_differences",
             "tests/test_properties.py::test_funnel_with_positive_bands_contains_the_reference",
             "tests/test_properties.py::test_affine_with_positive_bands_contains_the_reference"),

@@ -16,11 +16,11 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from tvblf_cli.laws.builtin.tvblf_nn import barrier_term
-from tvblf_cli.sim.envelope import AffineEnvelope, FunnelEnvelope
-from tvblf_cli.sim.envelope import sample as envelope_sample
+from tvblf_cli.tasks.envelope import AffineEnvelope, FunnelEnvelope
+from tvblf_cli.tasks.envelope import sample as envelope_sample
 from tvblf_cli.errors import TvblfError
-from tvblf_cli.sim.reference import SinusoidSpec
-from tvblf_cli.sim.reference import sample as reference_sample
+from tvblf_cli.tasks.reference import SinusoidSpec
+from tvblf_cli.tasks.reference import sample as reference_sample
 from tvblf_cli.scenario import load_scenario, scenario_from_mapping
 from tests.conftest import PAPER, ROOT
 

@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tvblf_cli.sim import mjc
+from tvblf_cli.engine import mjc
 from tvblf_cli.laws import model_based as mb
 from tvblf_cli.robots import build_mujoco, build_pinocchio
 from tvblf_cli.scenario import RobotSpec

@@ -13,7 +13,7 @@ from tvblf_cli.laws import rbf_layouts as L
 from tvblf_cli.laws.builtin.tvblf_nn import TvblfNnConfig, prepare
 from tvblf_cli.laws.rbf import ARTICLE_CENTERS, RbfSpec
 from tvblf_cli.scenario import load_scenario
-from tvblf_cli.sim import reference
+from tvblf_cli.tasks import reference
 
 FIG1 = PAPER / "fig1_tracking.yaml"
 

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tvblf_cli.sim import mjc
+from tvblf_cli.engine import mjc
 from tvblf_cli.laws.builtin import smc
 from tvblf_cli.laws.door import Stepper
 from tvblf_cli.logs import read_log

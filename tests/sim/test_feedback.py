@@ -39,7 +39,7 @@ def test_dq_gain_is_the_torque_derivative_in_dq(kind, offset):
     """Central difference of the compiled law in dq against its reported dq_gain. With the network's weights at 0
     and Gamma = 0 the law is exactly affine in dq on either side of the sat corner, so the only error is rounding:
     ~1e-16 * |tau| / step = 1e-16 * 1e3 / 1e-6 = 1e-7 relative at worst; 1e-6 is the tolerance."""
-    from tvblf_cli.sim import envelope, reference
+    from tvblf_cli.tasks import envelope, reference
     from tvblf_cli.laws.door import Stepper
 
     loaded = load_scenario(FIG1, [f"controller={{kind: {kind}, rbf: {{gamma: 0.0}}}}"])

@@ -155,7 +155,7 @@ def reference_period(attrs: dict[str, Any]) -> float | None:
     try:
         import yaml
 
-        from tvblf_cli.sim.reference import SinusoidSpec, period
+        from tvblf_cli.tasks.reference import SinusoidSpec, period
 
         trajectory = (yaml.safe_load(text) or {}).get("trajectory")
         if not isinstance(trajectory, dict) or trajectory.get("kind", "sinusoid") != "sinusoid":

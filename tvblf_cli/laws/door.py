@@ -154,7 +154,7 @@ def build_model(arm: Arm, model_error: Any) -> ControllerModel:
 
     from tvblf_cli.laws import kit
     from tvblf_cli.laws import model_based as mb
-    from tvblf_cli.sim import mjc
+    from tvblf_cli.engine import mjc
 
     spec = model_error if model_error is not None else mb.ModelErrorSpec()
     if isinstance(spec, Mapping):

@@ -242,7 +242,7 @@ def generate(source: LawSource, names: list[str], n: int, n_aux: int, signal_nam
         "from collections import namedtuple",
         "from numba import carray, cfunc, types",
         "from tvblf_cli.laws.abi import Model, int_ptr as _iptr, store_tau as _store_tau, check_none as _check_none",
-        "from tvblf_cli.sim.mjc import float_ptr as _fptr",
+        "from tvblf_cli.engine.mjc import float_ptr as _fptr",
         "from tvblf_cli.laws.source import by_key, has_key",
         "# numba's cache index of a law names the entry modules its types came from, and imports them when it is read;",
         "# such an import, in a process that never loaded this law, must not fail.",

@@ -13,7 +13,7 @@ array the caller owns, so a compiled law allocates nothing::
 
 Every function has two implementations with one meaning: in a plain-Python law it calls MuJoCo's Python bindings
 on the model (a few microseconds); inside a compiled law numba substitutes the ``overload`` below, which calls the
-same MuJoCo functions through their C addresses (:mod:`tvblf_cli.sim.mjc`). Tests check the two against each other
+same MuJoCo functions through their C addresses (:mod:`tvblf_cli.engine.mjc`). Tests check the two against each other
 and against Pinocchio.
 """
 
@@ -27,7 +27,7 @@ from numba.core import types as nbt
 from numba.extending import overload
 
 from tvblf_cli.laws import model_based as mb
-from tvblf_cli.sim import mjc
+from tvblf_cli.engine import mjc
 
 # Extra slots of the compiled model handle's address table, after model_based's I_* slots.
 A_VEC, A_RES = mb.N_MODEL_IPARAMS, mb.N_MODEL_IPARAMS + 1

@@ -3,7 +3,7 @@
 A model-based law cannot call Pinocchio from inside the compiled loop, so it owns a second MuJoCo model of the arm,
 built once in ``pack`` from the scenario's ``robot`` section with the law's ``model_error`` applied through
 ``mujoco.MjSpec`` edits before compiling. The law calls MuJoCo's inverse dynamics on that model through the
-function table (:mod:`tvblf_cli.sim.mjc`): it writes q, dq and the wanted acceleration into its own mjData (viewed in
+function table (:mod:`tvblf_cli.engine.mjc`): it writes q, dq and the wanted acceleration into its own mjData (viewed in
 place with ``numba.carray`` from addresses packed into the law's integer parameters) and runs the recursive
 Newton-Euler algorithm (the stages of ``mj_inverse`` this model needs: mj_kinematics, mj_comPos, mj_comVel, mj_rne,
 plus the drives' armature * ddq, which rne leaves out):
@@ -31,7 +31,7 @@ import numpy as np
 from numba import carray, njit
 from pydantic import Field
 
-from tvblf_cli.sim import mjc
+from tvblf_cli.engine import mjc
 from tvblf_cli.scenario.types import PosJointVector, StrictModel, joint_array
 
 LINK_NAMES = tuple(f"link{i}" for i in range(1, 8))

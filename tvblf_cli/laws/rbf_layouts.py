@@ -230,7 +230,7 @@ def _width(trajectory: Any) -> int:
 
 def reference_of(trajectory: Any, duration: float) -> tuple[Sampler, float | None, float]:
     """A scenario's reference as (sampler, period or None, duration), for placing and describing networks."""
-    from tvblf_cli.sim import reference
+    from tvblf_cli.tasks import reference
 
     n = _width(trajectory)
 

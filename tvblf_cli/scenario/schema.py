@@ -12,8 +12,8 @@ from pydantic import BaseModel, Field, ValidationInfo, field_validator, model_va
 from tvblf_cli.laws import registry
 from tvblf_cli.robots.model import DEFAULT_ARM
 from tvblf_cli.sim.disturbances import DisturbanceList, check_against_simulation
-from tvblf_cli.sim.envelope import AffineEnvelope, EnvelopeSpec
-from tvblf_cli.sim.reference import SinusoidSpec, TrajectorySpec
+from tvblf_cli.tasks.envelope import AffineEnvelope, EnvelopeSpec
+from tvblf_cli.tasks.reference import SinusoidSpec, TrajectorySpec
 from tvblf_cli.scenario.types import JointVector, NonNegJointVector, PosJointVector, StrictModel
 
 

@@ -16,7 +16,9 @@ from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 
-from tvblf_cli.sim import disturbances, envelope, loop, mjc, reference
+from tvblf_cli.engine import mjc
+from tvblf_cli.sim import disturbances, loop
+from tvblf_cli.tasks import envelope, reference
 from tvblf_cli.laws import abi
 from tvblf_cli.laws.door import Arm as LawArm, PreparedLaw, prepare_controller
 from tvblf_cli.laws.entry import LawBuffers

@@ -32,7 +32,8 @@ from numba import njit
 from tvblf_cli.laws import abi
 
 from tvblf_cli.sim import disturbances as dist_
-from tvblf_cli.sim import envelope, mjc, reference
+from tvblf_cli.engine import mjc
+from tvblf_cli.tasks import envelope, reference
 
 # Status codes returned by run_chunk.
 OK = 0

@@ -291,7 +291,7 @@ def _check_feasible(scenario: Any, memo: dict[str, None], arm: Any) -> None:
     """The checks ``tvblf validate`` makes beyond the schema (the envelope contains the reference and the initial
     state), without building the MuJoCo model. They cost ~80 ms per scenario, so each distinct combination of the
     fields they read is checked once: a gain sweep checks once in all."""
-    from tvblf_cli.sim import reference
+    from tvblf_cli.tasks import reference
     from tvblf_cli.sim.driver import _check_envelope, _initial_state
 
     dumped = scenario.model_dump(mode="json")

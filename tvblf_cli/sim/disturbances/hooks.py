@@ -8,7 +8,7 @@ import math
 import numpy as np
 from numba import njit
 
-from tvblf_cli.sim import mjc
+from tvblf_cli.engine import mjc
 from tvblf_cli.sim.disturbances.layout import (
     DRAG_BODY, I_BODY, I_FRAME, I_HMAX, I_HMIN, I_KEND, I_KIND, I_KSTART, I_MODE, I_PERIODS, I_SENSOR, I_SITE, I_TENDON,
     K_DRAG, K_FRICTION, K_NOISE, L_ROPE,

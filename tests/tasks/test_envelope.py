@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tvblf_cli.sim.envelope import AffineEnvelope, FunnelEdge, FunnelEnvelope, sample
-from tvblf_cli.sim.reference import SinusoidSpec
-from tvblf_cli.sim.reference import sample as ref_sample
+from tvblf_cli.tasks.envelope import AffineEnvelope, FunnelEdge, FunnelEnvelope, sample
+from tvblf_cli.tasks.reference import SinusoidSpec
+from tvblf_cli.tasks.reference import sample as ref_sample
 
 
 def _along_sin(spec, t):
@@ -55,7 +55,7 @@ def test_funnel_contains_reference_and_shrinks():
 
 
 def test_shapes_and_the_default_joint_count():
-    from tvblf_cli.sim.envelope import pack
+    from tvblf_cli.tasks.envelope import pack
 
     assert pack(AffineEnvelope())[1].shape == (5, 7)
     assert pack(FunnelEnvelope(below=FunnelEdge(initial=0.2, final=0.1, rate=1.0),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tvblf_cli.sim.reference import SinusoidSpec, sample
+from tvblf_cli.tasks.reference import SinusoidSpec, sample
 
 
 def test_article_reference_is_sin_cos_minus_sin():
@@ -48,7 +48,7 @@ def test_every_parameter_per_joint_against_the_closed_form():
 
 
 def test_shapes_and_the_default_joint_count():
-    from tvblf_cli.sim.reference import pack
+    from tvblf_cli.tasks.reference import pack
 
     kind, P = pack(SinusoidSpec())
     assert P.shape == (4, 7)  # amplitude, frequency, phase, offset for the iiwa's 7 joints
