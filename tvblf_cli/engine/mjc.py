@@ -37,6 +37,7 @@ MJ_INVERSE = 9
 MJ_KINEMATICS = 10
 MJ_COMPOS = 11
 MJ_COMVEL = 12
+MJ_JACDOT = 13
 _NAMES = (
     "mj_step",
     "mj_step1",
@@ -51,6 +52,7 @@ _NAMES = (
     "mj_kinematics",
     "mj_comPos",
     "mj_comVel",
+    "mj_jacDot",
 )
 
 
@@ -133,6 +135,21 @@ def call_md_p_p_i(typingctx, fn, m, d, a, b, idx):  # type: ignore[no-untyped-de
         f = builder.inttoptr(args[0], fnty.as_pointer())
         ptrs = [_as_ptr(builder, a) for a in args[1:5]]
         builder.call(f, ptrs + [builder.trunc(args[5], _I32)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def call_md_p_p_p_i(typingctx, fn, m, d, a, b, c, idx):  # type: ignore[no-untyped-def]
+    """``fn(m, d, mjtNum* a, mjtNum* b, const mjtNum* c, int id)``: mj_jacDot (jacp, jacr, point, body)."""
+    sig = types.void(types.int64, types.intp, types.intp, types.intp, types.intp, types.intp, types.int64)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        fnty = ir.FunctionType(ir.VoidType(), [_I8P, _I8P, _I8P, _I8P, _I8P, _I32])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        ptrs = [_as_ptr(builder, a) for a in args[1:6]]
+        builder.call(f, ptrs + [builder.trunc(args[6], _I32)])
         return context.get_dummy_value()
 
     return sig, codegen

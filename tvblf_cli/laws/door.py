@@ -152,7 +152,7 @@ def _wants_model(source: LawSource, names: list[str]) -> bool:
 def build_model(arm: Arm, model_error: Any) -> ControllerModel:
     from collections import namedtuple
 
-    from tvblf_cli.laws import kit
+    from tvblf_cli.laws import kinematics, kit
     from tvblf_cli.laws import model_based as mb
     from tvblf_cli.engine import mjc
 
@@ -161,7 +161,9 @@ def build_model(arm: Arm, model_error: Any) -> ControllerModel:
         spec = mb.ModelErrorSpec.model_validate(dict(spec))
     model, data = mb.build_controller_model(arm.robot, spec, arm.file)
     scratch = [np.zeros(arm.n), np.zeros(arm.n)]
-    addrs = np.array([*mb.model_iparams(data), *(int(a.ctypes.data) for a in scratch)], dtype=np.int64)
+    flange, flange_scratch = kinematics.addresses(model, data)
+    addrs = np.array([*mb.model_iparams(data), *(int(a.ctypes.data) for a in scratch), *flange], dtype=np.int64)
+    scratch += flange_scratch
     assert len(addrs) == kit.N_ADDRS
     Model = namedtuple("Model", ("fn", "mp", "dp", "addrs"))
     handle = Model(mjc.function_table(), int(model._address), int(data._address), addrs)

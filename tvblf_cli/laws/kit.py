@@ -11,6 +11,10 @@ array the caller owns, so a compiled law allocates nothing::
         for i in range(q.shape[0]):
             tau[i] += params.kp[i] * (qd[i] - q[i]) + params.kd[i] * (dqd[i] - dq[i])
 
+The flange's forward kinematics, its 6 x n Jacobian, Jdot and Jdot dq (:mod:`tvblf_cli.laws.kinematics`) are
+here too: ``kit.flange_pose(model, q, pos, rot)``, ``kit.flange_jacobian(model, q, J)``,
+``kit.flange_jacobian_dot(model, q, dq, Jdot)``, ``kit.flange_jdot_qdot(model, q, dq, out6)``.
+
 Every function has two implementations with one meaning: in a plain-Python law it calls MuJoCo's Python bindings
 on the model (a few microseconds); inside a compiled law numba substitutes the ``overload`` below, which calls the
 same MuJoCo functions through their C addresses (:mod:`tvblf_cli.engine.mjc`). Tests check the two against each other
@@ -28,10 +32,17 @@ from numba.extending import overload
 
 from tvblf_cli.laws import model_based as mb
 from tvblf_cli.engine import mjc
+from tvblf_cli.laws import kinematics
+from tvblf_cli.laws.kinematics import flange_jacobian, flange_jacobian_dot, flange_jdot_qdot, flange_pose
 
-# Extra slots of the compiled model handle's address table, after model_based's I_* slots.
+__all__ = ["PyModel", "gravity", "inverse_dynamics", "bias", "mass_matrix",
+           "flange_pose", "flange_jacobian", "flange_jacobian_dot", "flange_jdot_qdot"]
+
+# Extra slots of the compiled model handle's address table, after model_based's I_* slots; the flange's
+# kinematics (laws/kinematics.py) has its block after these.
 A_VEC, A_RES = mb.N_MODEL_IPARAMS, mb.N_MODEL_IPARAMS + 1
-N_ADDRS = mb.N_MODEL_IPARAMS + 2
+assert kinematics.BASE == A_RES + 1
+N_ADDRS = kinematics.BASE + kinematics.N_SLOTS
 
 
 class PyModel:
