@@ -160,10 +160,14 @@ def build_model(arm: Arm, model_error: Any) -> ControllerModel:
     if isinstance(spec, Mapping):
         spec = mb.ModelErrorSpec.model_validate(dict(spec))
     model, data = mb.build_controller_model(arm.robot, spec, arm.file)
+    from tvblf_cli.laws import regressor
+
     scratch = [np.zeros(arm.n), np.zeros(arm.n)]
     flange, flange_scratch = kinematics.addresses(model, data)
-    addrs = np.array([*mb.model_iparams(data), *(int(a.ctypes.data) for a in scratch), *flange], dtype=np.int64)
-    scratch += flange_scratch
+    reg_arrays = regressor.handle_arrays(model, data)  # kit.A_REG_* slots, after the flange's block
+    addrs = np.array([*mb.model_iparams(data), *(int(a.ctypes.data) for a in scratch), *flange,
+                      *(int(a.ctypes.data) for a in reg_arrays)], dtype=np.int64)
+    scratch += flange_scratch + reg_arrays
     assert len(addrs) == kit.N_ADDRS
     Model = namedtuple("Model", ("fn", "mp", "dp", "addrs"))
     handle = Model(mjc.function_table(), int(model._address), int(data._address), addrs)

@@ -31,18 +31,22 @@ from numba.core import types as nbt
 from numba.extending import overload
 
 from tvblf_cli.laws import model_based as mb
+from tvblf_cli.laws import regressor as reg
 from tvblf_cli.engine import mjc
 from tvblf_cli.laws import kinematics
 from tvblf_cli.laws.kinematics import flange_jacobian, flange_jacobian_dot, flange_jdot_qdot, flange_pose
 
 __all__ = ["PyModel", "gravity", "inverse_dynamics", "bias", "mass_matrix",
-           "flange_pose", "flange_jacobian", "flange_jacobian_dot", "flange_jdot_qdot"]
+           "flange_pose", "flange_jacobian", "flange_jacobian_dot", "flange_jdot_qdot", "regressor", "parameters"]
 
 # Extra slots of the compiled model handle's address table, after model_based's I_* slots; the flange's
 # kinematics (laws/kinematics.py) has its block after these.
 A_VEC, A_RES = mb.N_MODEL_IPARAMS, mb.N_MODEL_IPARAMS + 1
 assert kinematics.BASE == A_RES + 1
-N_ADDRS = kinematics.BASE + kinematics.N_SLOTS
+# The regressor's arrays (laws/regressor.py handle_arrays, in this order) follow the flange's block.
+_REG = kinematics.BASE + kinematics.N_SLOTS
+A_REG_S, A_REG_WORK, A_REG_THETA, A_XPOS, A_XMAT, A_XANCHOR, A_XAXIS = range(_REG, _REG + 7)
+N_ADDRS = _REG + 7
 
 
 class PyModel:
@@ -100,6 +104,29 @@ def mass_matrix(model: Any, q: np.ndarray, out: np.ndarray) -> None:
         mujoco.mj_fullM(model.model, out, d.qM)
 
 
+def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: np.ndarray,
+              out: np.ndarray) -> None:
+    """out (n, P) = Y(q, dq, dqr, ddqr), linear in the physical parameters: Y @ parameters(model) = M(q) ddqr +
+    C(q, dq) dqr + G(q) (+ armature ddqr + damping dqr), with dM/dt - 2C skew-symmetric (laws/regressor.py)."""
+    import mujoco
+
+    cache = getattr(model, "_regressor", None)
+    if cache is None:
+        cache = model._regressor = (reg.structure(model.model), np.zeros(reg.work_size(model.n)))
+    d = model.data
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model.model, d)
+    reg.compute(cache[0], d.xpos.reshape(-1), d.xmat.reshape(-1), d.xanchor.reshape(-1), d.xaxis.reshape(-1),
+                cache[1], dq, dqr, ddqr, out)
+
+
+def parameters(model: Any) -> np.ndarray:
+    """The model's own physical parameters in the regressor's column order (P,): 10 per link (m, m c, inertia
+    about the body origin, body frame), then armature and damping per joint (laws/regressor.py). A compiled law
+    gets a read-only view of the vector computed when the model was built."""
+    return reg.parameters(model.model)
+
+
 def _is_handle(model: Any) -> bool:
     return isinstance(model, nbt.BaseNamedTuple)
 
@@ -153,5 +180,35 @@ def _mass_matrix(model, q, out):  # type: ignore[no-untyped-def]
                 mjc.call_md_p_p(model.fn[mjc.MJ_MULM], model.mp, model.dp, model.addrs[A_RES], model.addrs[A_VEC])
                 for i in range(n):
                     out[i, j] = res[i]
+        return impl
+    return None
+
+
+@overload(regressor, jit_options={"cache": True})
+def _regressor(model, q, dq, dqr, ddqr, out):  # type: ignore[no-untyped-def]
+    if _is_handle(model):
+        def impl(model, q, dq, dqr, ddqr, out):  # type: ignore[no-untyped-def]
+            n = q.shape[0]
+            qpos = carray(mjc.float_ptr(model.addrs[mb.I_QPOS]), n)
+            for i in range(n):
+                qpos[i] = q[i]
+            mjc.call_md(model.fn[mjc.MJ_KINEMATICS], model.mp, model.dp)
+            s = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.HEADER + reg.DOF_FIELDS * n)
+            nbody, njnt = int(s[5]), int(s[6])
+            reg.compute(s, carray(mjc.float_ptr(model.addrs[A_XPOS]), 3 * nbody),
+                        carray(mjc.float_ptr(model.addrs[A_XMAT]), 9 * nbody),
+                        carray(mjc.float_ptr(model.addrs[A_XANCHOR]), 3 * njnt),
+                        carray(mjc.float_ptr(model.addrs[A_XAXIS]), 3 * njnt),
+                        carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.WORK_PER_DOF * n + reg.WORK_EXTRA), dq, dqr, ddqr, out)
+        return impl
+    return None
+
+
+@overload(parameters, jit_options={"cache": True})
+def _parameters(model):  # type: ignore[no-untyped-def]
+    if _is_handle(model):
+        def impl(model):  # type: ignore[no-untyped-def]
+            s = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.HEADER)
+            return carray(mjc.float_ptr(model.addrs[A_REG_THETA]), reg.N_LINK * int(s[1]) + 2 * int(s[0]))
         return impl
     return None

@@ -1,0 +1,205 @@
+"""kit.regressor / kit.parameters (laws/regressor.py): the inverse dynamics as Y(q, dq, dqr, ddqr) theta.
+
+Checked, on the three built-in arms and on generated MJCF (with a slide joint) and URDF chains:
+- Y(q, dq, dq, ddq) @ parameters == kit.inverse_dynamics (MuJoCo's RNE) to 1e-9 of the torque's scale;
+- each link's 10 columns against Pinocchio's computeJointTorqueRegressor after the change from MuJoCo's body frame to
+  Pinocchio's joint frame (an independent numpy transform of the parameters), 1e-9 of the columns' scale;
+- the two-velocity form: Y(q, dq, dqr, ddqr) theta = M ddqr + C dqr + G with M from kit.mass_matrix, and
+  dM/dt - 2C skew-symmetric, dM/dt by central differences of M along dq (the C that Y defines is not Pinocchio's
+  computeCoriolisMatrix: a skew-symmetric-compatible C is not unique, so only the property is checked);
+- hand-computed columns of a one-link pendulum;
+- the compiled form gives the same bits as the Python form (that it allocates nothing per step is checked by the
+  contract test through slotine_li, which calls it every step).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from numba import njit
+
+from tests.robots.arm_files import chain_mjcf, chain_urdf, write
+from tvblf_cli.laws import kit
+from tvblf_cli.laws import regressor as reg
+from tvblf_cli.laws.door import Arm, build_model
+from tvblf_cli.robots import build_pinocchio
+from tvblf_cli.robots.arm import read_arm
+from tvblf_cli.robots.model import pinocchio_configuration, pinocchio_indices
+from tvblf_cli.scenario import RobotSpec
+
+ARMS = {"iiwa14": None, "planar2": None, "panda": None, "chain3.xml": chain_mjcf(3, slide_last=True),
+        "chain4.urdf": chain_urdf(4, continuous_first=True)}
+
+
+def _arm(tmp_path_factory: pytest.TempPathFactory, name: str):  # type: ignore[no-untyped-def]
+    text = ARMS[name]
+    ref = name if text is None else str(write(tmp_path_factory.mktemp("arms"), name, text))
+    robot = RobotSpec(model=ref)
+    file = read_arm(ref)
+    cm = build_model(Arm(file.n, file.joints, file.label, robot, file), None)
+    return robot, file, cm
+
+
+@pytest.fixture(scope="module", params=list(ARMS))
+def arm(request, tmp_path_factory):  # type: ignore[no-untyped-def]
+    return _arm(tmp_path_factory, request.param)
+
+
+def _states(n: int, seed: int = 0, count: int = 4):  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        yield (rng.uniform(-1.5, 1.5, n), rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n))
+
+
+def _Y(cm, q, dq, dqr, ddqr):  # type: ignore[no-untyped-def]
+    out = np.zeros((q.size, reg.n_parameters(cm.model)))
+    kit.regressor(cm.python, q, dq, dqr, ddqr, out)
+    return out
+
+
+def test_parameters_times_regressor_is_the_inverse_dynamics(arm):  # type: ignore[no-untyped-def]
+    _, file, cm = arm
+    theta = kit.parameters(cm.python)
+    assert theta.shape == (reg.N_LINK * file.n + 2 * file.n,) and len(reg.column_names(cm.model)) == theta.size
+    for q, dq, _, ddq in _states(file.n):
+        tau = np.zeros(file.n)
+        kit.inverse_dynamics(cm.python, q, dq, ddq, tau)
+        np.testing.assert_allclose(_Y(cm, q, dq, dq, ddq) @ theta, tau, rtol=0, atol=1e-9 * np.abs(tau).max())
+
+
+def _frame_change(theta: np.ndarray, R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """A link's 10 parameters in frame B -> in frame A, where x_A = R x_B + p (linear in theta)."""
+    m, h = theta[0], theta[1:4]
+    xx, xy, yy, xz, yz, zz = theta[4:]
+    I_B = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    Rh = R @ h
+
+    def ss(a, b):  # type: ignore[no-untyped-def]
+        return (a @ b) * np.eye(3) - np.outer(b, a)  # S(a) S(b)^T
+
+    I_A = R @ I_B @ R.T + m * ss(p, p) + ss(Rh, p) + ss(p, Rh)
+    return np.array([m, *(Rh + m * p), I_A[0, 0], I_A[0, 1], I_A[1, 1], I_A[0, 2], I_A[1, 2], I_A[2, 2]])
+
+
+def test_columns_match_pinocchio(arm):  # type: ignore[no-untyped-def]
+    import mujoco
+
+    robot, file, cm = arm
+    pm, pdata = build_pinocchio(robot, file)
+    vi = pinocchio_indices(pm, file)
+    links = reg.links(cm.model)
+    assert len(links) == file.n
+    for q, dq, _, ddq in _states(file.n, seed=1, count=3):
+        Y = _Y(cm, q, dq, dq, ddq)
+        x = pinocchio_configuration(pm, file, q)
+        v, a = np.zeros(pm.nv), np.zeros(pm.nv)
+        v[vi], a[vi] = dq, ddq
+        Yp = pin.computeJointTorqueRegressor(pm, pdata, x, v, a)[vi]
+        pin.forwardKinematics(pm, pdata, x)
+        mujoco.mj_kinematics(cm.model, cm.data)  # the frames at q (kit.regressor left them there too)
+        for i, b in enumerate(links):
+            k = int(cm.model.body_dofadr[b])
+            jid = pm.getJointId(mujoco.mj_id2name(cm.model, mujoco.mjtObj.mjOBJ_JOINT, int(cm.model.dof_jntid[k])))
+            oMi = pdata.oMi[jid]
+            R = oMi.rotation.T @ cm.data.xmat[b].reshape(3, 3)
+            p = oMi.rotation.T @ (cm.data.xpos[b] - oMi.translation)
+            T = np.column_stack([_frame_change(e, R, p) for e in np.eye(10)])
+            ref = Yp[:, 10 * (jid - 1): 10 * jid] @ T
+            got = Y[:, 10 * i: 10 * (i + 1)]
+            np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9 * max(np.abs(ref).max(), 1.0))
+
+
+def _mass(cm, q):  # type: ignore[no-untyped-def]
+    M = np.zeros((q.size, q.size))
+    kit.mass_matrix(cm.python, q, M)
+    return M
+
+
+def test_two_velocity_form_and_skew_symmetry(arm):  # type: ignore[no-untyped-def]
+    _, file, cm = arm
+    n = file.n
+    theta = kit.parameters(cm.python)
+    zero = np.zeros(n)
+    for q, dq, dqr, ddqr in _states(n, seed=2, count=3):
+        G = np.zeros(n)
+        kit.gravity(cm.python, q, G)
+        C = np.column_stack([_Y(cm, q, dq, e, zero) @ theta - G for e in np.eye(n)])
+        C = C - np.diag(theta[reg.N_LINK * n + n:])  # the damping column is D dqr, not part of C
+        M = _mass(cm, q)
+        lhs = _Y(cm, q, dq, dqr, ddqr) @ theta
+        rhs = M @ ddqr + C @ dqr + G + theta[reg.N_LINK * n + n:] * dqr
+        np.testing.assert_allclose(lhs, rhs, rtol=0, atol=1e-9 * np.abs(rhs).max())
+        h = 1e-5
+        dM = (_mass(cm, q + h * dq) - _mass(cm, q - h * dq)) / (2 * h)
+        N = dM - 2 * C
+        scale = np.abs(dM).max() + np.abs(C).max()
+        np.testing.assert_allclose(N + N.T, 0.0, atol=1e-7 * scale)  # central differences: O(h^2) ~ 1e-10
+        # C dq is the Coriolis/centrifugal torque of the ordinary inverse dynamics
+        b = np.zeros(n)
+        kit.bias(cm.python, q, dq, b)
+        np.testing.assert_allclose(C @ dq + G + theta[reg.N_LINK * n + n:] * dq, b, atol=1e-9 * np.abs(b).max())
+
+
+PENDULUM = """<mujoco><option gravity="0 0 -9.81"/><worldbody><body name="l1" pos="0 0 0">
+<joint name="j1" type="hinge" axis="0 1 0"/><inertial pos="0.5 0 0" mass="2" diaginertia="0.01 0.02 0.03"/>
+</body></worldbody></mujoco>"""
+
+
+def test_pendulum_columns_by_hand(tmp_path: Path) -> None:
+    """A hinge about +y at the origin: M = I_yy (about the origin) + armature, C = 0, and gravity. Rotating by q
+    about +y takes a body point (x, 0, z) to (x cos q + z sin q, 0, -x sin q + z cos q); gravity (0, 0, -m g) at the
+    centre then has the moment m g (c_x cos q + c_z sin q) about +y, in the direction of +q, so the motor's share
+    is G = -g (m c_x cos q + m c_z sin q). The columns are these closed forms."""
+    path = write(tmp_path, "pendulum.xml", PENDULUM)
+    robot = RobotSpec(model=str(path), armature=0.1)
+    file = read_arm(str(path))
+    cm = build_model(Arm(1, file.joints, file.label, robot, file), None)
+    q, dq, dqr, ddqr = np.array([0.3]), np.array([0.7]), np.array([-0.4]), np.array([1.1])
+    Y = _Y(cm, q, dq, dqr, ddqr)[0]
+    g = 9.81
+    expected = np.zeros(12)
+    expected[1] = -g * np.cos(q[0])          # m c_x
+    expected[3] = -g * np.sin(q[0])          # m c_z
+    expected[6] = ddqr[0]                   # I_yy (about the origin, body frame)
+    expected[10] = ddqr[0]                  # armature
+    expected[11] = dqr[0]                   # damping
+    np.testing.assert_allclose(Y, expected, rtol=0, atol=1e-12)
+    theta = kit.parameters(cm.python)
+    np.testing.assert_allclose(theta[:10], [2, 1.0, 0, 0, 0.01, 0, 0.02 + 2 * 0.25, 0, 0, 0.03 + 2 * 0.25],
+                               rtol=0, atol=1e-12)
+    assert theta[10] == pytest.approx(0.1)
+
+
+@njit
+def _compiled(model, q, dq, dqr, ddqr, out, theta):  # type: ignore[no-untyped-def]
+    kit.regressor(model, q, dq, dqr, ddqr, out)
+    p = kit.parameters(model)
+    for i in range(p.shape[0]):
+        theta[i] = p[i]
+
+
+def test_compiled_form_is_the_python_form(arm):  # type: ignore[no-untyped-def]
+    _, file, cm = arm
+    P = reg.n_parameters(cm.model)
+    theta = np.zeros(P)
+    for q, dq, dqr, ddqr in _states(file.n, seed=3, count=2):
+        out = np.zeros((file.n, P))
+        _compiled(cm.handle, q, dq, dqr, ddqr, out, theta)
+        assert np.array_equal(out, _Y(cm, q, dq, dqr, ddqr))
+        assert np.array_equal(theta, kit.parameters(cm.python))
+
+
+def test_refuses_passive_forces_it_cannot_represent(arm) -> None:  # type: ignore[no-untyped-def]
+    _, _, cm = arm
+    if not reg.includes_damping():
+        pytest.skip("the controller's model has no passive forces on this main")
+    saved = cm.model.jnt_stiffness.copy()
+    cm.model.jnt_stiffness[:] = 1.0
+    try:
+        with pytest.raises(ValueError, match="jnt_stiffness"):
+            kit.parameters(cm.python)
+    finally:
+        cm.model.jnt_stiffness[:] = saved
