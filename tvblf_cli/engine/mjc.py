@@ -38,6 +38,7 @@ MJ_KINEMATICS = 10
 MJ_COMPOS = 11
 MJ_COMVEL = 12
 MJ_JACDOT = 13
+MJ_PASSIVE = 14
 _NAMES = (
     "mj_step",
     "mj_step1",
@@ -53,6 +54,7 @@ _NAMES = (
     "mj_comPos",
     "mj_comVel",
     "mj_jacDot",
+    "mj_passive",
 )
 
 

@@ -58,6 +58,7 @@ class PyModel:
         self.n = model.nv
         self._zero = np.zeros(model.nv)
         self._vec = np.zeros(model.nv)
+        self._passive = mb.has_passive(model)
 
 
 def _rne(m: PyModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray | None, out: np.ndarray) -> None:
@@ -74,21 +75,41 @@ def _rne(m: PyModel, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray | None, out:
     mujoco.mj_rne(m.model, d, 1 if ddq is not None else 0, out)
     if ddq is not None:
         out += m.model.dof_armature * ddq  # rne leaves the drives' inertia out (laws/model_based.py)
+    if m._passive:
+        mujoco.mj_passive(m.model, d)  # damping, springs, gravcomp: the law supplies what they take away
+        out -= d.qfrc_passive
 
 
 def gravity(model: Any, q: np.ndarray, out: np.ndarray) -> None:
-    """out = G(q) (N m)."""
+    """out = G(q) (N m): the torque that holds the arm still at q (the file's joint springs included, if any)."""
     _rne(model, q, model._zero, None, out)
 
 
 def inverse_dynamics(model: Any, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, out: np.ndarray) -> None:
-    """out = M(q) ddq + C(q, dq) dq + G(q) (N m), the drives' armature included."""
+    """out = M(q) ddq + C(q, dq) dq + G(q) + passive(q, dq) (N m), the drives' armature and the file's joint damping
+    and springs included (laws/model_based.py says what the model leaves out)."""
     _rne(model, q, dq, ddq, out)
 
 
 def bias(model: Any, q: np.ndarray, dq: np.ndarray, out: np.ndarray) -> None:
-    """out = C(q, dq) dq + G(q) (N m): the torque that holds the arm at zero acceleration."""
+    """out = C(q, dq) dq + G(q) + passive(q, dq) (N m): the torque that holds the arm at zero acceleration."""
     _rne(model, q, dq, None, out)
+
+
+def passive(model: Any, q: np.ndarray, dq: np.ndarray, out: np.ndarray) -> None:
+    """out = passive(q, dq) = D dq + K (q - q_spring) - gravcomp (N m): the part of inverse_dynamics that the arm's
+    passive joint forces take away (zero on an arm without them), e.g. to add to a rigid-body regressor's Y theta."""
+    import mujoco
+
+    out[:] = 0.0
+    if model._passive:
+        d = model.data
+        d.qpos[:] = q
+        d.qvel[:] = dq
+        mujoco.mj_kinematics(model.model, d)
+        mujoco.mj_comPos(model.model, d)
+        mujoco.mj_passive(model.model, d)
+        out -= d.qfrc_passive
 
 
 def mass_matrix(model: Any, q: np.ndarray, out: np.ndarray) -> None:
@@ -158,6 +179,26 @@ def _bias(model, q, dq, out):  # type: ignore[no-untyped-def]
             for i in range(n):
                 zero[i] = 0.0
             mb.inverse_dynamics(model.addrs, model.mp, model.dp, model.fn, q, dq, zero, out)
+        return impl
+    return None
+
+
+@overload(passive, jit_options={"cache": True})
+def _passive(model, q, dq, out):  # type: ignore[no-untyped-def]
+    if _is_handle(model):
+        def impl(model, q, dq, out):  # type: ignore[no-untyped-def]
+            n = q.shape[0]
+            for i in range(n):
+                out[i] = 0.0
+            if model.addrs[mb.I_PASSIVE] != 0:
+                qpos = carray(mjc.float_ptr(model.addrs[mb.I_QPOS]), n)
+                qvel = carray(mjc.float_ptr(model.addrs[mb.I_QVEL]), n)
+                for i in range(n):
+                    qpos[i] = q[i]
+                    qvel[i] = dq[i]
+                mjc.call_md(model.fn[mjc.MJ_KINEMATICS], model.mp, model.dp)
+                mjc.call_md(model.fn[mjc.MJ_COMPOS], model.mp, model.dp)
+                mb._subtract_passive(model.addrs, model.mp, model.dp, model.fn, n, out)
         return impl
     return None
 

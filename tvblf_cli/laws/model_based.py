@@ -12,8 +12,20 @@ plus the drives' armature * ddq, which rne leaves out):
 
 ``mj_inverse`` itself would also build and factorise the mass matrix and run the (disabled) constraint and passive
 stages: 1.9 us per call against 0.8 us for these stages on this arm, i.e. it alone cost a third of a physics step
-per control update (docs/performance.md). The controller model has no passive forces (no joint damping or springs)
-and no constraints, so the two are the same quantity.
+per control update (docs/performance.md).
+
+The controller's model knows the arm file's passive joint forces as the plant has them (``model_error.passive:
+plant``, the default): viscous damping (``robot.damping``, the file's unless the scenario sets it, and MuJoCo's
+damping polynomial), joint springs (stiffness about springref, and the stiffness polynomial) and bodies' gravity
+compensation, i.e. what ``mj_passive`` computes from the joint state. When the model has any, ``mj_passive`` runs
+after rne and its force is subtracted (the law must supply what the passive forces take away):
+
+    tau_model = M_hat ddq + C_hat dq + G_hat + D dq + K (q - q_spring)
+
+An arm without passive forces (the built-in arms) skips the call, so its torques are the same bits as before. What
+the model leaves out, by construction: dry joint friction (``frictionloss``, a constraint in MuJoCo), joint limits
+and contacts (constraints), tendon springs and damping, and fluid forces; :func:`model_facts` records in the log
+which of these the plant actually has (``model_leaves_out``), and ``model_perfect`` is true only when none.
 
 Pinocchio is the reference this is checked against (tests/laws/test_model_based.py compares it with
 ``pinocchio.rnea``/``crba`` on the same, equally mis-scaled, model to ~1e-10 relative), so "computed torque with
@@ -37,9 +49,10 @@ from tvblf_cli.scenario.types import PosJointVector, StrictModel, joint_array
 LINK_NAMES = tuple(f"link{i}" for i in range(1, 8))
 """The iiwa14's moving bodies, in joint order (any arm: ``Arm.links``; ``mass_scale`` has one factor per link)."""
 
-# Slots of the model addresses at the start of a model-based law's integer parameters.
-I_QPOS, I_QVEL, I_QACC, I_QFRC_INVERSE, I_ARMATURE = range(5)
-N_MODEL_IPARAMS = 5
+# Slots of the model addresses at the start of a model-based law's integer parameters. I_PASSIVE holds the address
+# of qfrc_passive when the model has passive forces, else 0 (then mj_passive is not called).
+I_QPOS, I_QVEL, I_QACC, I_QFRC_INVERSE, I_ARMATURE, I_PASSIVE = range(6)
+N_MODEL_IPARAMS = 6
 
 
 class ModelErrorSpec(StrictModel):
@@ -56,10 +69,16 @@ class ModelErrorSpec(StrictModel):
         description="Drive inertia the model knows: 'plant' = the plant's robot.armature, 'none' = ignore the "
         "drives (the article's URDF-only model)",
     )
+    passive: Literal["plant", "none"] = Field(
+        default="plant",
+        description="Passive joint forces the model knows: 'plant' = the plant's joint damping, springs and gravity "
+        "compensation (robot.damping and the arm file's), 'none' = a rigid-body model without them",
+    )
 
     @property
     def is_perfect(self) -> bool:
-        return self.armature == "plant" and bool(np.all(np.asarray(self.mass_scale) == 1.0))
+        return (self.armature == "plant" and self.passive == "plant"
+                and bool(np.all(np.asarray(self.mass_scale) == 1.0)))
 
 
 def build_controller_model(robot: Any, model_error: ModelErrorSpec, arm: Any = None) -> tuple[Any, Any]:
@@ -87,7 +106,27 @@ def build_controller_model(robot: Any, model_error: ModelErrorSpec, arm: Any = N
         geom.conaffinity = 0
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT) | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     model = spec.compile()
+    # What mj_passive would compute but the model leaves out (model_facts records it when the plant has it):
+    # tendon passive forces need the tendon stages, fluid forces the full velocity stage.
+    for name in ("tendon_stiffness", "tendon_damping", "tendon_stiffnesspoly", "tendon_dampingpoly"):
+        if hasattr(model, name):
+            getattr(model, name)[:] = 0.0
+    model.opt.density = 0.0
+    model.opt.viscosity = 0.0
+    if model_error.passive == "none":
+        for name in _PASSIVE_ARRAYS:
+            if hasattr(model, name):
+                getattr(model, name)[:] = 0.0
     return model, mujoco.MjData(model)
+
+
+_PASSIVE_ARRAYS = ("dof_damping", "dof_dampingpoly", "jnt_stiffness", "jnt_stiffnesspoly", "body_gravcomp")
+"""The MjModel arrays of the passive forces the controller's model includes (those present in this MuJoCo)."""
+
+
+def has_passive(model: Any) -> bool:
+    """Whether the model has any passive joint force (then the laws subtract mj_passive's)."""
+    return any(hasattr(model, name) and bool(np.any(getattr(model, name) != 0.0)) for name in _PASSIVE_ARRAYS)
 
 
 def _explicit_inertials(spec: Any, names: list[str]) -> None:
@@ -109,17 +148,43 @@ def _explicit_inertials(spec: Any, names: list[str]) -> None:
 def model_iparams(data: Any) -> list[int]:
     """Addresses of the mjData arrays the compiled laws read and write, in the I_* slot order."""
     return [mjc.array_address(data.qpos), mjc.array_address(data.qvel), mjc.array_address(data.qacc),
-            mjc.array_address(data.qfrc_inverse), mjc.array_address(data.model.dof_armature)]
+            mjc.array_address(data.qfrc_inverse), mjc.array_address(data.model.dof_armature),
+            mjc.array_address(data.qfrc_passive) if has_passive(data.model) else 0]
 
 
 def model_facts(robot: Any, model_error: ModelErrorSpec, arm: Any = None) -> dict[str, object]:
-    """Log attributes describing the controller's model."""
-    from tvblf_cli.robots.model import arm_of, armature_values
+    """Log attributes describing the controller's model: its mass scale, armature and damping, and what of the
+    plant's arm it leaves out (``model_leaves_out``, empty when nothing; ``model_perfect`` only then)."""
+    from tvblf_cli.robots.model import arm_of, armature_values, damping_values
 
     arm = arm_of(robot, arm)
     armature = armature_values(robot, arm) if model_error.armature == "plant" else np.zeros(arm.n)
+    damping = damping_values(robot, arm) if model_error.passive == "plant" else np.zeros(arm.n)
+    leaves_out = left_out(robot, arm)
     return {"model_mass_scale": joint_array(model_error.mass_scale, arm.n), "model_armature": armature,
-            "model_perfect": model_error.is_perfect}
+            "model_damping": damping, "model_passive": model_error.passive,
+            "model_leaves_out": "; ".join(leaves_out),
+            "model_perfect": model_error.is_perfect and not leaves_out}
+
+
+def left_out(robot: Any, arm: Any) -> list[str]:
+    """What of the plant's arm dynamics built from ``robot`` no controller model includes, one phrase each. Joint
+    limits and contacts are never in the model (constraints the plant meets, not dynamics) and are not listed."""
+    from tvblf_cli.robots.model import build_spec
+    from tvblf_cli.robots.arm import compile_spec
+
+    plant = compile_spec(build_spec(robot, arm=arm), arm.path)
+    out = []
+    friction = plant.dof_frictionloss[: arm.n]
+    if np.any(friction != 0.0):
+        out.append("dry joint friction (frictionloss " + ", ".join(f"{x:g}" for x in friction) + ")")
+    tendon = [name for name in ("tendon_stiffness", "tendon_damping")
+              if hasattr(plant, name) and np.any(getattr(plant, name) != 0.0)]
+    if tendon:
+        out.append("tendon springs and damping")
+    if plant.opt.density != 0.0 or plant.opt.viscosity != 0.0:
+        out.append("fluid forces")
+    return out
 
 
 @njit(cache=True)
@@ -141,11 +206,24 @@ def inverse_dynamics(I, mp, dp, fn, q, dq, ddq, out):  # type: ignore[no-untyped
     mjc.call_md_i_p(fn[mjc.MJ_RNE], mp, dp, 1, I[I_QFRC_INVERSE])  # rigid-body M ddq + C dq + G
     for i in range(n):
         out[i] = qfrc[i] + armature[i] * ddq[i]
+    _subtract_passive(I, mp, dp, fn, n, out)
+
+
+@njit(cache=True)
+def _subtract_passive(I, mp, dp, fn, n, out):  # type: ignore[no-untyped-def]
+    """out -= qfrc_passive at the qpos/qvel already written (damping, springs, gravcomp), if the model has any."""
+    if I[I_PASSIVE] == 0:
+        return
+    mjc.call_md(fn[mjc.MJ_PASSIVE], mp, dp)
+    passive = carray(mjc.float_ptr(I[I_PASSIVE]), n)
+    for i in range(n):
+        out[i] -= passive[i]
 
 
 @njit(cache=True)
 def gravity(I, mp, dp, fn, q, out):  # type: ignore[no-untyped-def]
-    """out = G_hat(q): RNE of the controller's model at zero velocity and acceleration (no mass matrix needed)."""
+    """out = G_hat(q): RNE of the controller's model at zero velocity and acceleration (no mass matrix needed),
+    i.e. the torque that holds the arm still at q (the file's joint springs and gravity compensation included)."""
     n = q.shape[0]
     qpos = carray(mjc.float_ptr(I[I_QPOS]), n)
     qvel = carray(mjc.float_ptr(I[I_QVEL]), n)
@@ -159,3 +237,4 @@ def gravity(I, mp, dp, fn, q, out):  # type: ignore[no-untyped-def]
     mjc.call_md_i_p(fn[mjc.MJ_RNE], mp, dp, 0, I[I_QFRC_INVERSE])  # flg_acc = 0: bias forces only, here G
     for i in range(n):
         out[i] = qfrc[i]
+    _subtract_passive(I, mp, dp, fn, n, out)
