@@ -1,20 +1,29 @@
 """Desired joint trajectories: pure functions of time with analytic derivatives up to the third.
 
-Each kind has a config model (``kind`` literal), a ``pack`` to a (rows, n) parameter array, and a branch of the
+Each kind has a config model (``kind`` literal), a pack to a (rows, n) parameter array, and a branch of the
 compiled :func:`evaluate`. :func:`sample` evaluates any kind on an array of times, outside the loop.
+
+The sinusoid is packed here; every other kind's model has ``packed(n) -> (kind code, P)`` (and may have
+``period(n)``, ``n_joints``). Codes: SINUSOID (this module), PPOLY (tasks/ppoly.py: piecewise quintic-Hermite, the
+target of waypoints, files and inverse kinematics), FOURIER (tasks/fourier.py). A new kind that packs to PPOLY
+needs no change to the loop.
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from numba import njit
 from pydantic import Field
 
 from tvblf_cli.scenario.types import JointVector, StrictModel, joint_array
+from tvblf_cli.tasks import fourier, ppoly
+from tvblf_cli.tasks.fourier import FourierSpec
 
 SINUSOID = 0
+PPOLY = 1
+FOURIER = fourier.KIND
 
 
 class SinusoidSpec(StrictModel):
@@ -27,11 +36,13 @@ class SinusoidSpec(StrictModel):
     offset: JointVector = Field(default=0.0, description="Offset (rad)")
 
 
-TrajectorySpec = Annotated[Union[SinusoidSpec], Field(discriminator="kind")]
+TrajectorySpec = Annotated[Union[SinusoidSpec, FourierSpec], Field(discriminator="kind")]
 
 
-def pack(spec: SinusoidSpec, n: int = 7) -> tuple[int, np.ndarray]:
+def pack(spec: Any, n: int = 7) -> tuple[int, np.ndarray]:
     """Return (kind code, parameter rows) for the compiled evaluator."""
+    if not isinstance(spec, SinusoidSpec):
+        return spec.packed(n)  # type: ignore[no-any-return]
     P = np.vstack([joint_array(spec.amplitude, n), joint_array(spec.frequency, n),
                    joint_array(spec.phase, n), joint_array(spec.offset, n)])
     return SINUSOID, P
@@ -40,6 +51,12 @@ def pack(spec: SinusoidSpec, n: int = 7) -> tuple[int, np.ndarray]:
 @njit(cache=True)
 def evaluate(kind, P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
     """Write q_d, dq_d, ddq_d and the third derivative at time t into the (n,) output arrays."""
+    if kind == PPOLY:
+        ppoly.evaluate(P, t, q, dq, ddq, dddq)
+        return
+    if kind == FOURIER:
+        fourier.evaluate(P, t, q, dq, ddq, dddq)
+        return
     n = q.shape[0]
     last = np.nan
     sn = cs = 0.0
@@ -63,7 +80,7 @@ def _sample_into(kind, P, times, q, dq, ddq, dddq):  # type: ignore[no-untyped-d
         evaluate(kind, P, times[k], q[k], dq[k], ddq[k], dddq[k])
 
 
-def sample(spec: SinusoidSpec, times: np.ndarray, n: int = 7) -> tuple[np.ndarray, ...]:
+def sample(spec: Any, times: np.ndarray, n: int = 7) -> tuple[np.ndarray, ...]:
     """Evaluate the reference at each time: four arrays of shape (len(times), n).
 
     One compiled loop over the times (a Python loop of compiled calls costs ~5 us per call in dispatch alone)."""
@@ -74,9 +91,12 @@ def sample(spec: SinusoidSpec, times: np.ndarray, n: int = 7) -> tuple[np.ndarra
     return out
 
 
-def period(spec: SinusoidSpec, n: int = 7) -> float | None:
+def period(spec: Any, n: int = 7) -> float | None:
     """The reference's period (s) when every joint repeats with the same one, else None (e.g. joints at different
     frequencies, or a constant reference)."""
+    if not isinstance(spec, SinusoidSpec):
+        own = getattr(spec, "period", None)
+        return own(n) if callable(own) else None
     w = np.abs(joint_array(spec.frequency, n))
     amp = joint_array(spec.amplitude, n)
     moving = amp != 0.0
