@@ -85,6 +85,8 @@ class PreparedLaw:
 
     def bind(self, buf: entry_.LawBuffers) -> entry_.BoundLaw:
         """A fresh state (copied from state0) bound with ``buf``: call once per run."""
+        if "n_hat" not in self.names:
+            buf.n_hat[:] = np.nan  # a law without an estimate logs NaN (docs/log-format.md), never an estimate of 0
         state = {k: np.array(v, dtype=np.float64, order="C", copy=True) for k, v in self.state0.items()}
         handle = self.model.handle if self.model is not None else None  # what the compiled entry packs
         py_model = self.model.python if self.model is not None else None
@@ -192,7 +194,8 @@ def prepare(source: LawSource, config: Any, given: Mapping[str, Any] | None, arm
     model = None
     if _wants_model(source, names):
         model = build_model(arm, values.get("model_error") if isinstance(values, dict) else None)
-    available = {"params": checked, "arm": arm, "n": arm.n, "model": model.python if model else None}
+    readable = params_.ReadableDict(checked) if isinstance(checked, dict) else checked  # params.k1 or ["k1"]
+    available = {"params": readable, "arm": arm, "n": arm.n, "model": model.python if model else None}
     hook = getattr(source.module, "prepare", None)
     if hook is not None:
         raw = call_hook(hook, source.label, "prepare", **available)

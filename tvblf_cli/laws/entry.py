@@ -15,6 +15,7 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys
 import traceback
 from dataclasses import dataclass, field
@@ -325,12 +326,20 @@ def _import_entry(text: str) -> Any:
     return module
 
 
+_TUPLE_VARS = {"Params": "params", "State": "state", "Signals": "signals"}
+_BY_KEY = re.compile(r"getitem\((Params|State|Signals)\(.*?\), (?:Literal\[str\]\((\w+)\)|unicode_type)\)")
+
+
 def _numba_reason(exc: BaseException) -> str:
     """The line of numba's error text that says what is wrong (ours when a return convention is broken)."""
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     for ln in lines:
         if abi.RETURN_HINT in ln:
             return ln.split(abi.RETURN_HINT, 1)[1].strip()
+    by_key = _BY_KEY.search(str(exc))
+    if by_key:  # params["k1"]: the compiled law's params/state/signals are named tuples (fields, not keys)
+        var, key = _TUPLE_VARS[by_key.group(1)], by_key.group(2) or "k1"
+        return f"{var} is a named tuple in a compiled law: write {var}.{key}, not {var}['{key}']"
     skip = ("Failed in", "During:", "File ", "^", "- Resolution failure", "No implementation")
     useful = [ln for ln in lines if not ln.startswith(skip) and not ln.startswith(">")]
     return (useful[0] if useful else one_line(exc))[:300]

@@ -1,5 +1,6 @@
 """A law's parameters: checked against the law's PARAMS (a pydantic model, or a dict of typed defaults), then turned
-into the values ``control`` receives (a named tuple: lists become float arrays, numbers floats).
+into the values ``control`` receives (a named tuple: lists become float arrays, numbers floats; in plain Python it
+reads by key too, ``params["k1"]``, while a compiled law must write ``params.k1``).
 
 ``PARAMS`` as a dict: each value is either a default (``4.7``, ``[1, 2]``, ``"fast"``, ``True``) or a type meaning
 "required" (``float``, ``int``, ``list``, ``str``, ``bool``); :func:`per_joint` marks a per-joint value (one number
@@ -143,11 +144,51 @@ def to_value(value: Any, n: int, spec: Any = None) -> Any:
     return value
 
 
+class _ByName:
+    """Mapping-style reading of a named tuple's fields: ``params["k1"]`` and ``params.get("k1")`` as well as
+    ``params.k1`` (a YAML mapping's natural reading). Integer indexing and iteration stay those of a tuple."""
+
+    __slots__ = ()
+    _fields: tuple[str, ...]
+
+    def __getitem__(self, key: Any) -> Any:
+        if isinstance(key, str):
+            if key in self._fields:
+                return getattr(self, key)
+            raise KeyError(f"{key!r} (there is: {', '.join(self._fields) or 'nothing'})")
+        return tuple.__getitem__(self, key)  # type: ignore[arg-type]
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._fields if isinstance(key, str) else tuple.__contains__(self, key)  # type: ignore[arg-type]
+
+    def keys(self) -> tuple[str, ...]:
+        return self._fields
+
+    def items(self) -> list[tuple[str, Any]]:
+        return [(k, getattr(self, k)) for k in self._fields]
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return getattr(self, key) if key in self._fields else default
+
+
+class ReadableDict(dict):  # type: ignore[type-arg]
+    """A dict whose keys also read as attributes: what ``describe(params)`` receives for a law file, so that the
+    same ``params.k1`` / ``params["k1"]`` spelling works in ``describe`` as in a plain-Python ``control``."""
+
+    def __getattr__(self, key: str) -> Any:
+        try:
+            return self[key]
+        except KeyError:
+            raise AttributeError(f"{key!r} (there is: {', '.join(self) or 'nothing'})") from None
+
+
 def as_tuple(name: str, values: Mapping[str, Any]) -> Any:
-    """A named tuple of ``values`` (field order as given); an empty mapping gives an empty named tuple."""
+    """A named tuple of ``values`` (field order as given), also readable by key (``params["k1"]``, ``.get``,
+    ``.keys()``); an empty mapping gives an empty named tuple."""
     for key in values:
         if not key.isidentifier() or key.startswith("_"):
             raise LawError(f"'{key}' cannot be a parameter, state or signal name: use a Python identifier "
                            "not starting with '_'")
-    cls = namedtuple(name, list(values))  # type: ignore[misc]
+    base = namedtuple(name, list(values))  # type: ignore[misc]
+    cls = type(name, (_ByName, base), {"__slots__": ()})
     return cls(*values.values())

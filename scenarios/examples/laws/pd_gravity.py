@@ -4,7 +4,9 @@ law file (docs/laws.md), in plain numpy.
     tau = Kp (qd - q) + Kd (dqd - dq) + G(q)
 
 ``model`` is the controller's own MuJoCo model of the arm, built from the same arm file; ``model_error`` among
-the parameters (here: a 10 % mass error on every link) makes it differ from the plant.
+the parameters makes it differ from the plant. Its default here is a perfect model (the scenario
+plugin_pd_gravity.yaml sets none); ``controller.params.model_error.mass_scale=1.1`` on the command line gives every
+link a 10 % mass error.
 """
 
 import numpy as np
