@@ -19,6 +19,7 @@ from tvblf_cli.commands import bench as _bench
 from tvblf_cli.commands import reproduce as _reproduce
 from tvblf_cli.commands import run as _run
 from tvblf_cli.commands import sweep as _sweep
+from tvblf_cli.commands import tune as _tune
 
 app = typer.Typer(
     name="tvblf",
@@ -36,6 +37,7 @@ app.command("schema")(_run.schema)
 app.command("model")(_model.model)
 app.command("bench")(_bench.bench)
 app.command("sweep")(_sweep.sweep)
+app.command("tune")(_tune.tune)
 app.command("compare")(_compare.compare)
 app.command("plot")(_plot.plot)
 app.command("render")(_render.render)

@@ -24,7 +24,7 @@ The controller's own signals carry the units their law declares."""
 REQUIRED_ATTRS = ("schema_version", "scenario_name", "scenario_yaml", "status", "controller")
 
 
-STATUSES = ("completed", "diverged", "failed", "interrupted")
+STATUSES = ("completed", "diverged", "failed", "interrupted", "stopped")
 
 
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"

@@ -98,6 +98,12 @@ class SimulationSpec(StrictModel):
         "feedback, which the implicitfast integrator treats implicitly (stable at far larger steps for high-gain "
         "laws); needs integrator: implicitfast. See docs/performance.md",
     )
+    stop_outside_envelope: bool = Field(
+        default=False,
+        description="End the run early, status 'stopped' (log kept, exit 0), once a joint that has been inside the "
+        "envelope is outside it; checked between chunks of the loop, so the run ends up to 4096 steps later. "
+        "tvblf tune sets it for its trials when a constraint already fails then (docs/tuning.md)",
+    )
     joint_range_margin: float = Field(
         default=0.5, ge=0,
         description="The run is declared diverged when a joint leaves its mechanical range by more than this (rad)",

@@ -239,8 +239,11 @@ class _SignalFlag:
 
 
 def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], None] | None = None,
-             stop: _SignalFlag | None = None) -> tuple[str, str, int]:
+             stop: _SignalFlag | None = None, halt: Callable[[], str | None] | None = None) -> tuple[str, str, int]:
     """Run the loop to the end, a divergence or a signal. Returns (status, reason, steps done, status time).
+
+    ``halt`` is asked between chunks whether to end the run early (status ``stopped`` with its answer as the
+    reason; :mod:`tvblf_cli.sim.early_stop`).
 
     The status time is where the run ended: for a divergence the start of the failing step (whose row, the state
     before it, is the last one logged; a non-finite torque is caught before its step is taken or logged), else the
@@ -319,6 +322,11 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             status = "interrupted"
             reason = f"{signal.Signals(stop.signum).name} at t = {k * plant.dt:.6g} s"
             break
+        if halt is not None:
+            why = halt()
+            if why is not None:
+                status, reason = "stopped", why
+                break
     return status, reason, k, (failed if status in ("diverged", "failed") else k) * plant.dt
 
 
@@ -403,7 +411,13 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
             raise ScenarioError(f"{loaded.path}: simulation.log_float32: {exc}") from None
         rows = -(-plant.n_steps // plant.log_every)
         check_disk_space(out, rows * sum(max(w, 1) * (4 if name in float32 else 8) for name, w, _ in columns))
-        sinks = watch.begin(plant) if watch is not None else ()
+        sinks = list(watch.begin(plant)) if watch is not None else []
+        exit_watch = None
+        if sim.stop_outside_envelope:
+            from tvblf_cli.sim.early_stop import EnvelopeExit
+
+            exit_watch = EnvelopeExit(plant.n)
+            sinks.append(exit_watch)
         with _SignalFlag() as flag:
             try:
                 writer = LogWriter(final, columns, rows_hint=rows, float32=float32, compression=sim.log_compression,
@@ -412,7 +426,8 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
             try:
                 started = time.perf_counter()
-                status, reason, steps, status_time = simulate(plant, writer, progress, flag)
+                status, reason, steps, status_time = simulate(plant, writer, progress, flag,
+                                                              exit_watch.reason if exit_watch else None)
                 wall = time.perf_counter() - started
                 if status == "diverged" and mj_warnings.messages:
                     reason += f"; MuJoCo: {mj_warnings.messages[-1].rstrip('.')}"

@@ -19,7 +19,7 @@ from tvblf_cli.errors import TvblfError
 from tvblf_cli.experiments.sweep.plan import Task
 
 
-FINAL_STATUSES = ("completed", "diverged", "failed")
+FINAL_STATUSES = ("completed", "diverged", "failed", "stopped")
 """A log with one of these statuses is complete: a re-run of the sweep reuses it (unless --force)."""
 KEEP_BYTES = 256 * 2**20
 """A run whose metric datasets fit in this many bytes keeps them in memory while it streams (a 20 s run at 1 kHz:

@@ -1,0 +1,270 @@
+"""`tvblf tune`: the tune file's bad inputs (one line, exit 2, nothing written), the search (seeded: the same trials
+whatever --jobs; resumed after Ctrl-C or SIGKILL of the client with no trial lost or told twice), what it writes
+(trials.csv/.json, a best.yaml that runs and reproduces its trial's objective, a Pareto front), failed and
+early-stopped trials. Short runs (0.4 s of the article's Fig. 1) and a handful of trials."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests.conftest import PAPER, main_in_process
+from tvblf_cli.experiments import tune as tu
+
+FIG1 = PAPER / "fig1_tracking.yaml"
+TIGHT = PAPER / "tight_envelope_nn.yaml"
+
+
+def _file(tmp: Path, name: str = "t.yaml", **changes) -> Path:
+    body = {
+        "scenario": str(FIG1), "overrides": {"duration": 0.4},
+        "space": {"controller.k2": "loguniform(10, 100)", "controller.k1": "uniform(2, 6)"},
+        "objective": {"minimize": "rms_e1", "joints": "max", "after": 0.1},
+        "constraints": ["min_margin > 0"], "trials": 4, "batch": 2, "sampler": {"kind": "tpe", "seed": 3, "startup": 2},
+    }
+    for k, v in changes.items():
+        if v is None:
+            body.pop(k, None)
+        else:
+            body[k] = v
+    path = tmp / name
+    path.write_text(yaml.safe_dump(body, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two single-threaded worker processes shared by this module's tunes (`--scheduler`)."""
+    import logging
+
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.CRITICAL) as lc:
+        yield lc
+
+
+@pytest.fixture(scope="module")
+def reference(cluster, tmp_path_factory):
+    """The 6-trial tune of the default file, uninterrupted, on the module's two workers."""
+    tmp = tmp_path_factory.mktemp("reference")
+    return tu.run_tune(tu.load_tune_file(_file(tmp, trials=6)), tmp / "out", scheduler=cluster.scheduler_address,
+                       figures=False)
+
+
+def _params(out: Path) -> list[dict]:
+    doc = json.loads((out / "trials.json").read_text())
+    return [t["params"] for t in doc["trials"]]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Bad input: one line, exit 2, nothing written
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"space": {"controller.k22": "loguniform(10, 100)"}}, "controller.k22: unknown key; did you mean 'k2'?"),
+    ({"space": {"controler.k2": "loguniform(10, 100)"}}, "controler: unknown key; did you mean 'controller'?"),
+    ({"space": {"controller.k2": "loguniform(10, 10)"}}, "loguniform(10, 10) is an empty range"),
+    ({"space": {"controller.k2": "uniform(100, 10)"}}, "uniform(100, 10) is inverted"),
+    ({"space": {"controller.p": "int(3, 1)"}}, "int(3, 1) is inverted"),
+    ({"space": {"controller.k2": "loguniform(0, 10)"}}, "needs low > 0"),
+    ({"space": {"controller.k2": "uniform(-5, 10)"}}, "controller.k2: every value must be > 0"),
+    ({"space": {"controller.k2": "normal(1, 2)"}}, "unknown distribution normal()"),
+    ({"space": {"controller.k2": "choice()"}}, "choice() needs at least one value"),
+    ({"objective": {"minimize": "rms_e"}}, "unknown metric 'rms_e'; did you mean 'rms_e1'?"),
+    ({"objective": {"minimize": "rms_e1", "joints": "min"}}, "objective.joints: expected max or mean"),
+    ({"objective": {"minimize": "rms_e1", "after": 5.0}}, "objective.after: 5 s is not shorter than the duration"),
+    ({"constraints": ["min_marginn > 0"]}, "unknown metric 'min_marginn'; did you mean 'min_margin'?"),
+    ({"constraints": ["min_margin = 0"]}, "expected [all|any|max|mean] METRIC OP VALUE"),
+    ({"trials": 0}, "trials: the budget must be a whole number >= 1, got 0"),
+    ({"trials": -3}, "trials: the budget must be a whole number >= 1"),
+    ({"trials": None}, "trials: required"),
+    ({"sampler": {"kind": "tp"}}, "unknown sampler 'tp'; did you mean 'tpe'?"),
+    ({"scenario": "nowhere.yaml"}, "scenario: nowhere.yaml: no such file"),
+    ({"budget": 3}, "budget: unknown key in a tune file"),
+])
+def test_bad_input_is_one_line_exit_2_and_nothing_written(changes, message, tmp_path, monkeypatch, capsys):
+    path = _file(tmp_path, **changes)
+    out = tmp_path / "out"
+    code, err = main_in_process(monkeypatch, capsys, "tune", path, "--out", out)
+    assert code == 2, err
+    assert message in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_a_budget_of_zero_on_the_command_line_is_refused(tmp_path, monkeypatch, capsys):
+    code, err = main_in_process(monkeypatch, capsys, "tune", _file(tmp_path), "--trials", "0", "--out",
+                                tmp_path / "out")
+    assert code == 2 and "--trials: the budget must be a whole number >= 1" in err and not (tmp_path / "out").exists()
+
+
+def test_a_study_of_another_tune_file_is_refused_untouched_and_force_starts_afresh(tmp_path, cluster, monkeypatch,
+                                                                                 capsys):
+    out = tmp_path / "out"
+    tu.run_tune(tu.load_tune_file(_file(tmp_path, trials=2)), out, scheduler=cluster.scheduler_address,
+                figures=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    other = _file(tmp_path, "other.yaml", space={"controller.k2": "loguniform(20, 200)"}, trials=2)
+    code, err = main_in_process(monkeypatch, capsys, "tune", other, "--out", out, "--scheduler",
+                                cluster.scheduler_address)
+    assert code == 2 and "the study of another tune file" in err and "--force" in err, err
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    res = tu.run_tune(tu.load_tune_file(other), out, scheduler=cluster.scheduler_address, force=True, figures=False)
+    assert len(res.summaries) == 2
+    assert all(20 <= s["params"]["controller.k2"] <= 200 for s in res.summaries)
+    # raising the budget of the same file continues its study (not "another tune file")
+    more = tu.run_tune(tu.load_tune_file(other, trials=3), out, scheduler=cluster.scheduler_address, figures=False)
+    assert [s["trial"] for s in more.summaries] == [0, 1, 2] and more.told == 1
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The search
+
+
+def test_same_file_and_seed_give_the_same_trials_whatever_jobs(tmp_path, reference, cluster):
+    """--jobs 1 (a LocalCluster of one worker) against the reference on two workers, where runs finish out of order."""
+    a = tu.run_tune(tu.load_tune_file(_file(tmp_path, trials=6)), tmp_path / "a", jobs=1, figures=False)
+    assert [s["params"] for s in a.summaries] == [s["params"] for s in reference.summaries]
+    assert [s["objective"] for s in a.summaries] == [s["objective"] for s in reference.summaries]
+    assert len({s["params"]["controller.k2"] for s in a.summaries}) == 6
+    # another seed, other trials
+    c = tu.run_tune(tu.load_tune_file(_file(tmp_path, "c.yaml", trials=6, sampler={"kind": "tpe", "seed": 4})),
+                    tmp_path / "c", scheduler=cluster.scheduler_address, figures=False)
+    assert [s["params"] for s in c.summaries] != [s["params"] for s in a.summaries]
+
+
+@pytest.mark.parametrize("kind", ["random", "cmaes"])
+def test_each_sampler_is_seeded(kind, tmp_path, cluster):
+    path = _file(tmp_path, trials=4, sampler={"kind": kind, "seed": 1, "startup": 1})
+    a = tu.run_tune(tu.load_tune_file(path), tmp_path / "a", scheduler=cluster.scheduler_address, figures=False)
+    b = tu.run_tune(tu.load_tune_file(path), tmp_path / "b", scheduler=cluster.scheduler_address, figures=False)
+    assert [s["params"] for s in a.summaries] == [s["params"] for s in b.summaries]
+    assert all(s["state"] == "complete" for s in a.summaries)
+
+
+def _wait_for(cond, timeout: float) -> bool:
+    end = time.time() + timeout
+    while time.time() < end:
+        if cond():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_interrupt_or_kill_of_the_client_then_resume_gives_the_uninterrupted_trials(sig, tmp_path, reference):
+    """A real Ctrl-C (exit 130, tables written) or SIGKILL (nothing tidied: trials left RUNNING in the journal) of a
+    running `tvblf tune`, sent once the first run's log exists; the same command then finishes the tune. Every
+    trial number is told once, and the trials equal those of an uninterrupted tune of the same file."""
+    path = _file(tmp_path, trials=6)
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "tvblf_cli", "tune", str(path), "--out", str(out), "--jobs", "1", "--no-figures"]
+    proc = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert _wait_for(lambda: any((out / "runs").glob("t*.h5")), 240)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and "interrupted by SIGINT" in err and "Traceback" not in err, err
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    res = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    doc = json.loads((out / "trials.json").read_text())
+    assert [t["trial"] for t in doc["trials"]] == list(range(6))
+    assert all(t["state"] == "complete" for t in doc["trials"])
+    import optuna
+
+    from tvblf_cli.experiments.tune.study import STUDY_FILE, quiet_optuna
+
+    with quiet_optuna():
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(out / STUDY_FILE)))
+        trials = optuna.load_study(study_name="tvblf-tune", storage=storage).get_trials()
+    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)  # none told twice, none extra
+    assert [t["params"] for t in doc["trials"]] == [s["params"] for s in reference.summaries]
+    assert [t["objective"] for t in doc["trials"]] == [s["objective"] for s in reference.summaries]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# What it writes
+
+
+def test_outputs_and_a_best_yaml_that_runs_and_reproduces_its_trial(tmp_path, cluster, run_cli):
+    out = tmp_path / "out"
+    res = tu.run_tune(tu.load_tune_file(_file(tmp_path)), out, scheduler=cluster.scheduler_address)
+    doc = json.loads((out / "trials.json").read_text())
+    assert len(doc["trials"]) == 4 and doc["objective"]["minimize"] == ["rms_e1"]
+    best = min((t for t in doc["trials"] if t["feasible"]), key=lambda t: t["objective"][0])
+    assert doc["best"] == [best["trial"]] and res.best[0]["trial"] == best["trial"]
+    lines = (out / "trials.csv").read_text().splitlines()
+    assert lines[0].startswith("trial,state,feasible,controller.k2,controller.k1,rms_e1,min_margin > 0")
+    assert len(lines) == 5
+    assert {p.name for p in (out / "figures").glob("*.png")} >= {"history.png", "parallel.png"}
+    # best.yaml runs as is, and its run is the trial's run: the same objective
+    run = run_cli("run", out / "best.yaml", "--out", tmp_path / "again", "-q")
+    assert run.returncode == 0, run.stderr
+    from tvblf_cli.analysis.metrics import all_metrics
+    from tvblf_cli.logs import read_log
+
+    log = read_log(Path(run.stdout.strip()), warn=False)
+    again = float(max(all_metrics(log, after=0.1)["rms_e1"]))
+    assert again == pytest.approx(best["objective"][0], rel=1e-12)
+    text = (out / "best.yaml").read_text()
+    assert f"trial {best['trial']}" in text and "stop_outside_envelope: false" in text
+
+
+def test_several_conditions_and_two_objectives_give_a_pareto_front(tmp_path, cluster):
+    noise = tmp_path / "noise.yaml"
+    noise.write_text(yaml.safe_dump({"extends": str(FIG1), "name": "noise", "seed": 1, "disturbances": [
+        {"kind": "sensor_noise", "q_std": 1e-4, "dq_std": 1e-2}]}))
+    path = _file(tmp_path, scenario=[str(FIG1), "noise.yaml"], trials=6, batch=3,
+                 objective={"minimize": ["rms_e1", "tv_tau"], "after": 0.1, "conditions": "max"})
+    out = tmp_path / "out"
+    res = tu.run_tune(tu.load_tune_file(path), out, scheduler=cluster.scheduler_address)
+    rows = res.summaries
+    assert all(len(r["runs"]) == 2 for r in rows) and (out / "runs" / "t0000__noise.h5").exists()
+    front = [r["objective"] for r in res.best]
+    assert front
+    for r in rows:  # nothing feasible dominates a member of the front, and every feasible trial off it is dominated
+        if r["feasible"]:
+            dominated = any(all(f <= x for f, x in zip(p, r["objective"])) and p != r["objective"] for p in front)
+            assert dominated != (r["objective"] in front)
+    assert (out / "pareto.csv").read_text().count("\n") == len(front) + 1
+    assert (out / "best" / "noise.yaml").exists() and (out / "figures" / "pareto.png").exists()
+
+
+def test_a_trial_that_cannot_run_is_failed_with_its_reason_and_the_tune_goes_on(tmp_path, cluster):
+    """control_period must be a whole multiple of the step: both ends of the range are, values between are not."""
+    path = _file(tmp_path, trials=3, batch=3, space={"simulation.control_period": "uniform(0.001, 0.002)"})
+    res = tu.run_tune(tu.load_tune_file(path), tmp_path / "out", scheduler=cluster.scheduler_address,
+                      figures=False)
+    failed = [s for s in res.summaries if s["state"] == "failed"]
+    assert len(failed) == 3 and all("whole multiple of timestep" in s["reason"] for s in failed)
+    assert res.best == [] and not (tmp_path / "out" / "best.yaml").exists()
+    assert "failed" in (tmp_path / "out" / "trials.csv").read_text()
+
+
+def test_a_trial_that_leaves_the_envelope_is_stopped_early_and_pruned(tmp_path, cluster):
+    path = _file(tmp_path, scenario=str(TIGHT), overrides={"duration": 6.0}, trials=2, batch=2,
+                 space={"controller.k2": "loguniform(1, 3)"}, objective={"minimize": "rms_e1", "after": 1.0})
+    spec = tu.load_tune_file(path)
+    assert spec.early_stop  # on by default with a constraint min_margin > 0
+    res = tu.run_tune(spec, tmp_path / "out", scheduler=cluster.scheduler_address, figures=False)
+    for s in res.summaries:
+        assert s["state"] == "pruned" and "stopped" in s["reason"] and "left the envelope" in s["reason"], s
+        assert s["constraints"][0]["holds"] is False
+    from tvblf_cli.logs import read_log
+
+    log = read_log(tmp_path / "out" / "runs" / "t0000__tight_envelope_nn.h5", warn=False)
+    assert log.status == "stopped" and log.time[-1] < 5.0
