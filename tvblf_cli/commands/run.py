@@ -61,6 +61,8 @@ def run(
     from tvblf_cli.sim.driver import run as run_scenario
 
     loaded = load_scenario(scenario, overrides or [])
+    for line in reference_warnings(loaded):
+        typer.echo(f"warning: {line}", err=True)
     update, close = _progress_callback(loaded.scenario.name)
     watch = None if quiet else SummaryWatch()
     failure: TvblfError | None = None
@@ -158,10 +160,17 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
 
     loaded = load_scenario(scenario, overrides or [])
     try:
-        build_plant(loaded.scenario, loaded.arm)  # envelope feasibility and the initial state are checked here
+        plant = build_plant(loaded.scenario, loaded.arm)  # envelope, ranges and the initial state are checked here
     except ScenarioError as exc:
         raise ScenarioError(f"{loaded.path}: {exc}") from None
     typer.echo(loaded.resolved_yaml(), nl=False)
+    from tvblf_cli.sim.reference_check import reference_load
+
+    load = reference_load(loaded.scenario, plant.model, plant.tau_limit, loaded.arm.joints)  # type: ignore[union-attr]
+    for line in [*load.lines(), *_fit_lines(loaded.scenario.trajectory, plant.n)]:
+        typer.echo(f"# {line}")
+    for line in load.warnings:
+        typer.echo(f"warning: {line}", err=True)
     # What was read from the arm file, as YAML comments (the output stays a valid scenario)
     assert loaded.arm is not None
     typer.echo("".join(f"# {line}\n" for line in summary(loaded.arm, loaded.scenario.robot).splitlines()), nl=False)
@@ -169,6 +178,35 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
 
     for line in validate_notes(loaded.scenario):  # generated network layouts, as YAML comments
         typer.echo(f"# {line}")
+
+
+def reference_warnings(loaded: Any) -> list[str]:
+    """What the reference asks beyond the arm's torque limits, or a velocity step at its end (run prints these
+    before it starts; the range check itself refuses in build_plant)."""
+    from tvblf_cli.errors import ScenarioError
+    from tvblf_cli.robots import build_mujoco, torque_limit_values
+    from tvblf_cli.sim.reference_check import check_ranges, reference_load
+
+    s = loaded.scenario
+    try:  # a refusal comes alone, not after warnings about a reference that will not run
+        check_ranges(s, loaded.arm.ranges, loaded.arm.joints)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{loaded.path}: {exc}") from None
+    model, _ = build_mujoco(s.robot, s.simulation, arm=loaded.arm)
+    return reference_load(s, model, torque_limit_values(s.robot, loaded.arm), loaded.arm.joints).warnings
+
+
+def _fit_lines(trajectory: Any, n: int) -> list[str]:
+    """A file reference's fit residual at its samples (0 when interpolated through them)."""
+    own = getattr(trajectory, "provenance", None)
+    if not callable(own):
+        return []
+    attrs = own(n)
+    rms = ", ".join(f"{v:.3g}" for v in attrs["trajectory_fit_residual_rms"])
+    top = ", ".join(f"{v:.3g}" for v in attrs["trajectory_fit_residual_max"])
+    return [f"trajectory file {attrs['trajectory_file_path']}: {attrs['trajectory_file_samples']} samples, "
+            f"sha256 {attrs['trajectory_file_sha256'][:16]}..., {attrs['trajectory_file_size']} bytes",
+            f"fit residual at the samples per joint (rad): RMS [{rms}], max [{top}]"]
 
 
 def schema() -> None:

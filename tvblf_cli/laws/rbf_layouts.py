@@ -224,6 +224,9 @@ def _width(trajectory: Any) -> int:
     field is one number for all joints). The networks are placed while the scenario is validated, before its
     vectors are fitted to the arm, so the arm's joint count is not known here; a list of the wrong length is
     reported by that fit, not here."""
+    own = getattr(trajectory, "n_joints", None)  # kinds whose data fixes the joint count (waypoints, file)
+    if isinstance(own, int):
+        return own
     lengths = [len(v) for v in (getattr(trajectory, f) for f in type(trajectory).model_fields) if isinstance(v, list)]
     return max(lengths, default=1)
 

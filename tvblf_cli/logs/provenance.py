@@ -126,4 +126,14 @@ def provenance(loaded: "LoadedScenario", arm: "Arm | None" = None) -> dict[str, 
         "platform": platform.platform(),
         "git_sha": _git_sha(),
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        **trajectory_attrs(s.trajectory, arm if arm is not None else loaded.arm),
     }
+
+
+def trajectory_attrs(trajectory: Any, arm: "Arm | None") -> dict[str, Any]:
+    """What a reference read from a file adds (its text or hash and size, the fit residual; tasks/recorded.py).
+    Other kinds add nothing, so a sinusoid log's attributes are what they were."""
+    own = getattr(trajectory, "provenance", None)
+    if not callable(own) or arm is None:
+        return {}
+    return dict(own(arm.n))

@@ -61,6 +61,11 @@ def misfits(scenario: BaseModel, arm: Arm) -> Iterator[tuple[tuple[Any, ...], st
         elif len(value) != arm.n:
             word = "value" if len(value) == 1 else "values"
             yield loc, f"has {len(value)} {word}; {arm.joints_phrase()}"
+    trajectory_fit = getattr(getattr(scenario, "trajectory", None), "misfit", None)
+    if callable(trajectory_fit):  # a reference's own data (waypoints, a file's columns) must fit the arm too
+        found = trajectory_fit(arm.n)
+        if found is not None:
+            yield ("trajectory", found[0]), found[1]
     for i, entry in enumerate(getattr(scenario, "disturbances", ())):
         body = getattr(entry, "body", None)
         if body is not None and body not in arm.body_names:

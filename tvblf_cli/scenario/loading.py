@@ -237,7 +237,7 @@ def _is_file_path(keys: tuple[str, ...], value: Any) -> bool:
     return True
 
 
-PATH_FIELDS: tuple[tuple[str, ...], ...] = (("controller", "path"), ("robot", "model"))
+PATH_FIELDS: tuple[tuple[str, ...], ...] = (("controller", "path"), ("robot", "model"), ("trajectory", "path"))
 """Keys that hold a file path. A relative path is read relative to the file that writes it (a preset's own folder
 for a preset), and one given in an override relative to the working folder; the resolved scenario holds absolute
 paths, so the log's copy of it runs from anywhere."""

@@ -18,6 +18,7 @@ import numpy as np
 
 from tvblf_cli.engine import mjc
 from tvblf_cli.sim import disturbances, loop
+from tvblf_cli.sim.reference_check import check_ranges
 from tvblf_cli.tasks import envelope, reference
 from tvblf_cli.laws import abi
 from tvblf_cli.laws.door import Arm as LawArm, PreparedLaw, prepare_controller
@@ -126,6 +127,7 @@ def build_plant(scenario: Scenario, arm: Arm | None = None) -> Plant:
     packed.bind(LawBuffers.standalone(n, len(packed.signal_names)))
     q0, dq0 = _initial_state(scenario, ref_kind, ref_P, n)
     _check_envelope(scenario, q0, n, arm.joints)
+    check_ranges(scenario, arm.ranges, arm.joints)
     data.qpos[:n] = q0  # the arm's joints come first; a drag object's free joint keeps its initial pose
     data.qvel[:n] = dq0
     mujoco.mj_forward(model, data)

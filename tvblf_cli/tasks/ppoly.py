@@ -32,6 +32,8 @@ from numba import njit
 
 from tvblf_cli.errors import ScenarioError
 
+KIND = 1
+"""The reference dispatch's code (tasks/reference.py PPOLY)."""
 HEADER = 4
 """Rows before the knot times."""
 

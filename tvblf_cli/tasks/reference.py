@@ -20,9 +20,11 @@ from pydantic import Field
 from tvblf_cli.scenario.types import JointVector, StrictModel, joint_array
 from tvblf_cli.tasks import fourier, ppoly
 from tvblf_cli.tasks.fourier import FourierSpec
+from tvblf_cli.tasks.recorded import FileSpec
+from tvblf_cli.tasks.waypoints import WaypointsSpec
 
 SINUSOID = 0
-PPOLY = 1
+PPOLY = ppoly.KIND
 FOURIER = fourier.KIND
 
 
@@ -36,7 +38,7 @@ class SinusoidSpec(StrictModel):
     offset: JointVector = Field(default=0.0, description="Offset (rad)")
 
 
-TrajectorySpec = Annotated[Union[SinusoidSpec, FourierSpec], Field(discriminator="kind")]
+TrajectorySpec = Annotated[Union[SinusoidSpec, WaypointsSpec, FourierSpec, FileSpec], Field(discriminator="kind")]
 
 
 def pack(spec: Any, n: int = 7) -> tuple[int, np.ndarray]:

@@ -293,13 +293,16 @@ def _check_feasible(scenario: Any, memo: dict[str, None], arm: Any) -> None:
     fields they read is checked once: a gain sweep checks once in all."""
     from tvblf_cli.tasks import reference
     from tvblf_cli.sim.driver import _check_envelope, _initial_state
+    from tvblf_cli.sim.reference_check import check_ranges
 
     dumped = scenario.model_dump(mode="json")
     key = json.dumps([dumped["trajectory"], dumped["envelope"], dumped["duration"], dumped["simulation"]["timestep"],
-                      dumped["robot"]["initial"], arm.joints], sort_keys=True)
+                      dumped["robot"]["initial"], arm.joints,
+                      dumped["robot"]["model"], dumped["simulation"]["control_period"]], sort_keys=True)
     if key in memo:
         return
     ref_kind, ref_P = reference.pack(scenario.trajectory, arm.n)
     q0, _ = _initial_state(scenario, ref_kind, ref_P, arm.n)
     _check_envelope(scenario, q0, arm.n, arm.joints)
+    check_ranges(scenario, arm.ranges, arm.joints)
     memo[key] = None
