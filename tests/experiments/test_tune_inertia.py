@@ -67,3 +67,20 @@ def test_the_cli_prints_the_table_and_a_bad_scenario_is_one_line(monkeypatch, ca
     assert "funnel:" in res.output and "MuJoCo and Pinocchio agree on the diagonal" in res.output
     code, err = main_in_process(monkeypatch, capsys, "model", "iiwa14", "--along", tmp_path / "none.yaml")
     assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_every_example_tune_file_is_valid_and_each_built_in_law_has_one():
+    """scenarios/examples/tune/: one per built-in law, each loading (every condition at both ends of every range);
+    the tuned study's four files too, on one budget, sampler, objective and constraints."""
+    from tests.conftest import EXAMPLES, ROOT
+    from tvblf_cli.experiments.tune import load_tune_file
+
+    files = sorted((EXAMPLES / "tune").glob("*.yaml"))
+    kinds = {load_scenario(load_tune_file(f, quick=True).conditions[0].path).scenario.controller.kind for f in files}
+    # the built-in laws when the tune came (laws added since carry their own examples)
+    assert kinds >= {"tvblf_nn", "nn", "ppc", "funnel", "pd", "computed_torque", "smc"}
+    study = [load_tune_file(f) for f in sorted((ROOT / "scenarios" / "constrained" / "tuned").glob("tune_*.yaml"))]
+    assert len(study) == 4
+    policy = {(s.trials, s.batch, s.sampler, s.seed, s.startup, s.objective, s.constraints, len(s.conditions))
+              for s in study}
+    assert len(policy) == 1
