@@ -118,7 +118,7 @@ def main() -> None:
             return child([sys.executable, "-m", "tvblf_cli", "run", str(SCENARIO), f"duration={d}", *over,
                           "--out", tmp], tree)
 
-        for name, tree, over in variants:
+        for _name, tree, over in variants:
             run(tree, 1, over)  # warm: the tree's JIT cache and the file system
         bare()
         for r in range(args.repeats):

@@ -52,7 +52,7 @@ def main() -> None:
     sizes: dict[str, int] = {}
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-storage-") as tmp:
         out = Path(tmp)
-        for name, over in CHOICES.items():  # warm: compiled code of every variant
+        for over in CHOICES.values():  # warm: compiled code of every variant
             _run(over, args.duration / 10, "warm", out)
         for r in range(args.repeats):
             for name, over in CHOICES.items():

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from tvblf_cli import api
 from tvblf_cli.errors import ScenarioError
-from tests.conftest import EXAMPLES, PAPER
+from tests.conftest import PAPER, ROOT
 
 
 def test_load_applies_string_and_mapping_overrides():
@@ -62,3 +64,38 @@ def test_to_pandas_has_one_column_per_dataset_and_joint(tmp_path):
     assert isinstance(frame, pd.DataFrame) and frame.shape == (100, 14)
     np.testing.assert_array_equal(frame["state/q"].to_numpy(), log["state/q"])
     assert frame.index.name == "time"
+
+
+def test_to_pandas_names_the_joint_columns_by_the_logs_joint_names(tmp_path):
+    """Issue 29: the columns were '0'..'6' (the JSON list of names was read as a string)."""
+    pytest.importorskip("pandas")
+    log = api.run(api.load(PAPER / "fig1_tracking.yaml", "duration=0.01"), out=tmp_path)
+    frame = api.to_pandas(log, ["state/q", "time"])
+    names = api.joint_names(log)
+    assert len(names) == 7 and names == json.loads(log.attrs["joint_names"])
+    assert list(frame["state/q"].columns) == names
+    np.testing.assert_array_equal(frame["state/q"][names[1]].to_numpy(), log["state/q"][:, 1])
+
+
+def test_every_documented_name_is_in_all():
+    for name in ("load", "run", "read", "to_pandas", "joint_names", "with_law", "RunLog", "LoadedScenario",
+                 "TvblfError"):
+        assert name in api.__all__ and hasattr(api, name)
+
+
+def test_the_python_api_pages_examples_run_as_written(tmp_path, monkeypatch):
+    """docs/python-api.md's first two blocks, shortened to 0.05 s and writing into tmp_path: they use no file a
+    newcomer lacks, and the second block's log does not replace the first's."""
+    pytest.importorskip("pandas")
+    import re
+
+    text = (ROOT / "docs" / "python-api.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)[:2]
+    code = "\n".join(blocks).replace('"duration=5"', '"duration=0.05"').replace('out="outputs"', "out=OUT")
+    assert "OUT" in code and "fig5_drag" not in code
+    monkeypatch.chdir(ROOT)
+    scope = {"OUT": str(tmp_path)}
+    exec(compile(code, "docs/python-api.md", "exec"), scope)  # noqa: S102 (the docs' own example)
+    assert scope["log"].path != scope["log_pd"].path
+    assert scope["log"].path.exists() and scope["log_pd"].path.exists()
+    assert list(scope["frame"]["state/q"].columns) == api.joint_names(scope["log"])

@@ -65,3 +65,23 @@ def test_usage_errors_exit_2_without_traceback(run_cli):
         res = run_cli(*args)
         assert res.returncode == 2, (args, res.stderr)
         assert "Traceback" not in res.stderr and "Error" in res.stderr
+
+
+def test_version_is_the_packages_and_the_one_logs_record(run_cli, tmp_path):
+    """`tvblf --version` prints the version pyproject.toml declares, which every log records as tvblf_version."""
+    import tomllib
+
+    import h5py
+
+    import tvblf_cli
+    from tests.conftest import ROOT
+
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert tvblf_cli.__version__ == declared
+    res = run_cli("--version")
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith(f"tvblf {declared} (mujoco ") and len(res.stdout.strip().splitlines()) == 1
+    res = run_cli("run", PAPER / "fig1_tracking.yaml", "duration=0.01", "--out", tmp_path / "o", "--quiet")
+    assert res.returncode == 0, res.stderr
+    with h5py.File(tmp_path / "o" / "fig1_tracking.h5") as f:
+        assert f.attrs["tvblf_version"] == declared

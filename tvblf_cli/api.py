@@ -25,7 +25,7 @@ from tvblf_cli.errors import LawFailed, SimulationDiverged, TvblfError
 from tvblf_cli.logs import RunLog, read_log
 from tvblf_cli.scenario import LoadedScenario, load_scenario
 
-__all__ = ["LoadedScenario", "RunLog", "TvblfError", "load", "read", "run", "to_pandas"]
+__all__ = ["LoadedScenario", "RunLog", "TvblfError", "joint_names", "load", "read", "run", "to_pandas", "with_law"]
 
 
 def _override_strings(overrides: Iterable[str | Mapping[str, Any]]) -> list[str]:
@@ -88,6 +88,14 @@ def read(path: str | Path, datasets: Iterable[str] | None = None) -> RunLog:
     return read_log(path, datasets, warn=False)
 
 
+def joint_names(log: RunLog) -> list[str]:
+    """The arm's driven joints, the columns of every per-joint dataset (the log stores them as a JSON list)."""
+    import json
+
+    names = log.attrs.get("joint_names", [])
+    return [str(x) for x in (json.loads(names) if isinstance(names, str) else names)]
+
+
 def to_pandas(log: RunLog | str | Path, datasets: Iterable[str] | None = None) -> Any:
     """A log as a pandas DataFrame indexed by time, columns (dataset, joint). Needs pandas (the [pandas] extra)."""
     try:
@@ -97,7 +105,7 @@ def to_pandas(log: RunLog | str | Path, datasets: Iterable[str] | None = None) -
     if not isinstance(log, RunLog):
         log = read(log)
     names = list(datasets) if datasets is not None else [k for k in log.data if k != "time"]
-    joints = list(log.attrs.get("joint_names", [])) or None
+    joints = joint_names(log) or None
     frames = {}
     for name in names:
         arr = log[name]

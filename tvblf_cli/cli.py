@@ -30,6 +30,32 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+def _print_version(value: bool) -> None:
+    """``tvblf --version``: this package's version (the one every log records as ``tvblf_version``) and those of
+    the libraries that decide its numbers, read from the installed packages' metadata (no heavy import)."""
+    if not value:
+        return
+    from importlib.metadata import PackageNotFoundError, version
+
+    from tvblf_cli import __version__
+
+    def of(name: str) -> str:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "not installed"
+
+    libs = ", ".join(f"{name} {of(name)}" for name in ("mujoco", "numba", "numpy", "pin", "h5py"))
+    typer.echo(f"tvblf {__version__} ({libs}; python {sys.version.split()[0]})")
+    raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                       help="Print tvblf's version (and its libraries') and exit")) -> None:
+    pass
+
+
 # One line per command; each command lives in tvblf_cli/commands/<name>.py.
 app.command("run")(_run.run)
 app.command("validate")(_run.validate)

@@ -65,7 +65,7 @@ def _metric_of(arrays: dict[tuple, np.ndarray]):
 
 def _cases():
     for claim in CLAIMS.claims:
-        for i, c in enumerate(claim.criteria):
+        for i, _ in enumerate(claim.criteria):
             yield pytest.param(claim, i, id=f"{claim.id}-{i}")
 
 

@@ -72,8 +72,8 @@ def test_the_numbers_are_the_rows_after_the_first_second_and_the_whole_run_for_m
     assert rows["elbow"][0] == f"{math.sqrt((0.03**2 + 2 * 0.04**2) / 3):.3e}"
     assert rows["elbow"][1] == f"{0.04:.3e}"
     # margin over the whole run: joint 1 at e1 = +0.1 -> min(0.4, 0.5) = 0.4 ... min over rows = 0.31 (e1 = 0.01)
-    assert rows["shoulder"][2] == f"{min(0.1 + 0.3, 0.6 - 0.1, 0.01 + 0.3, 0.6 - 0.01):.3f}"
-    assert rows["elbow"][2] == f"{-0.2 + 0.3:.3f}"  # e1 = -0.2 in the first second: 0.1 from the lower edge
+    assert rows["shoulder"][2] == "0.31"  # four significant digits
+    assert rows["elbow"][2] == "0.1"  # e1 = -0.2 in the first second: 0.1 from the lower edge
     assert rows["shoulder"][3] == "12.3" and rows["elbow"][3] == "7.0"
     assert f"log: {Path('out/case.h5')}  (5 rows, t = 0..2 s, wall 1.23 s)" in out
     assert "reason:" not in out
@@ -126,11 +126,21 @@ def test_a_log_with_no_rows_and_no_reason_prints_two_lines(capsys):
     assert len(capsys.readouterr().out.strip().splitlines()) == 2
 
 
+def test_a_margin_of_a_mrad_funnel_keeps_its_digits(capsys):
+    """Issue 29: with 3 decimals a funnel of 1 mrad read 0.000 inside and -0.000 outside."""
+    views = _rows([0.0, 0.5], [[0.3, -0.2]] * 2, [[0.3, -0.2]] * 2, [[0.3 - 0.001, -0.2 - 0.001]] * 2,
+                  [[0.3 + 0.0004, -0.2 - 0.00015]] * 2, [[1.0, 1.0]] * 2)
+    _print_summary(_watch(views, {}))
+    rows = _table(capsys.readouterr().out)
+    # joint 1: 0.4 mrad from the upper edge; joint 2: 0.15 mrad beyond the upper edge
+    assert rows["joint1"][2] == "0.0004" and rows["joint2"][2] == "-0.00015"
+
+
 def test_a_one_row_log_is_summarised(capsys):
     views = _rows([0.0], [[0.3]], [[0.1]], [[-1.0]], [[1.0]], [[-4.0]])
     _print_summary(_watch(views, {}))
     out = capsys.readouterr().out
-    assert _table(out)["joint1"] == [f"{0.2:.3e}", f"{0.2:.3e}", f"{0.7:.3f}", "4.0"]
+    assert _table(out)["joint1"] == [f"{0.2:.3e}", f"{0.2:.3e}", "0.7", "4.0"]
     assert "(1 rows, t = 0..0 s" in out
 
 

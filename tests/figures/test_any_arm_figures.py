@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.conftest import PAPER, main_in_process, read_png
+from tests.conftest import PAPER, read_png
 from tests.robots.arm_files import chain_mjcf, chain_urdf
 
 os.environ.setdefault("MUJOCO_GL", "egl")

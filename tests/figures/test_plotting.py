@@ -105,7 +105,6 @@ def test_several_runs_overlay_with_one_legend_entry_each(run_cli, logs):
 
 
 def test_reference_draws_identical_joints_once(logs):
-    from matplotlib.lines import Line2D
 
     from tvblf_cli.figures import Style, load_runs, plot_reference
 

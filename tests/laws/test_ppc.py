@@ -11,7 +11,7 @@ from math import exp, log
 import numpy as np
 import pytest
 
-from tests.laws.rival_cases import binding_run, env_block, one, random_inside
+from tests.laws.rival_cases import binding_run, env_block, random_inside
 from tvblf_cli.laws.bands import GUARD
 from tvblf_cli.laws.door import Stepper
 

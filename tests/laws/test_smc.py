@@ -6,7 +6,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tvblf_cli.engine import mjc
 from tvblf_cli.laws.builtin import smc
 from tvblf_cli.laws.door import Stepper
 from tvblf_cli.logs import read_log
@@ -30,7 +29,7 @@ def test_law_written_out_with_pinocchio(phi):
     rng = np.random.default_rng(8)
     q, dq, qd, dqd, ddqd = (rng.uniform(-1, 1, 7) for _ in range(5))
     out = step(q, dq, np.zeros(7), qd, dqd, ddqd, np.zeros((6, 7)))
-    tau, aux = out.tau, out.aux
+    tau = out.tau
     pm, pd = build_pinocchio(RobotSpec())
     for j in range(1, 8):
         inertia = pm.inertias[j]

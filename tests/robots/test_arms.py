@@ -4,7 +4,6 @@ from them, what it refuses, and MuJoCo's dynamics against Pinocchio's own readin
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np

@@ -17,7 +17,7 @@ from tvblf_cli.errors import ScenarioError, SimulationDiverged
 from tvblf_cli.logs import read_log
 from tvblf_cli.scenario import load_scenario
 from tvblf_cli.sim.driver import run
-from tests.conftest import PAPER
+from tests.conftest import PAPER, cli_in_process
 
 FIG1 = PAPER / "fig1_tracking.yaml"
 IMPLICIT = ["simulation.integrator=implicitfast", "simulation.feedback=implicit"]
@@ -31,6 +31,18 @@ def _run(tmp_path, name, overrides):
 def test_implicit_needs_the_implicitfast_integrator():
     with pytest.raises(ScenarioError, match="feedback: implicit needs integrator: implicitfast"):
         load_scenario(FIG1, ["simulation.feedback=implicit"])
+
+
+@pytest.mark.parametrize("kind", ["pd", "computed_torque", "smc"])
+def test_implicit_with_a_law_without_dq_gain_is_refused(kind, tmp_path, monkeypatch, capsys):
+    """It used to run explicitly while the log's resolved scenario said implicit: one line, exit 2, no output."""
+    out = tmp_path / "out"
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", FIG1, *IMPLICIT, f"controller={{kind: {kind}}}",
+                                  "duration=0.01", "--out", out)
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1
+    assert "simulation.feedback: implicit needs a law that logs a dq_gain signal" in err and kind in err
+    assert not out.exists() or not any(out.iterdir())
 
 
 @pytest.mark.parametrize("kind", ["tvblf_nn", "nn"])

@@ -8,7 +8,6 @@ block or column written in the wrong place, at the wrong step or with the wrong 
 
 from __future__ import annotations
 
-import json
 
 import numpy as np
 import pytest

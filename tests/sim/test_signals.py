@@ -58,7 +58,7 @@ def _finish(proc: subprocess.Popen) -> tuple[int, str, str]:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.communicate(timeout=30)
-        raise AssertionError(f"process did not exit within {EXIT_TIMEOUT} s of the signal")
+        raise AssertionError(f"process did not exit within {EXIT_TIMEOUT} s of the signal") from None
     return proc.returncode, out, err
 
 

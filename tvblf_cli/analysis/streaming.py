@@ -43,7 +43,7 @@ def _min(a, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _accumulate(t, q, qd, lower, upper, tau, r0, r1, settle, head, sums, count, peak, margin, torque,
+def _accumulate(t, q, qd, lower, upper, tau, r0, r1, settle, head, sums, count, peak, margin, torque,  # type: ignore[no-untyped-def]
                 w_start, w_end, w_max, w_rows, w_out, w_pending, w_back):  # type: ignore[no-untyped-def]
     """Rows r0..r1-1 into the running summary.
 

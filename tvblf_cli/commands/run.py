@@ -86,6 +86,11 @@ def run(
         raise failure
 
 
+def _significant(value: float) -> str:
+    """Four significant digits: a margin of a mrad funnel reads 0.0004213, not 0.000 (nor -0.000)."""
+    return f"{value:.4g}"
+
+
 def _print_summary(watch: "SummaryWatch") -> None:
     """The per-joint summary, from the rows as they streamed (analysis.streaming): the log is not read back."""
     from rich.console import Console
@@ -113,7 +118,7 @@ def _print_summary(watch: "SummaryWatch") -> None:
     table.add_column(escape("max |tau| [N m]"), justify="right")
     for j, name in enumerate(joints):
         table.add_row(name, f"{values['rms_e1'][j]:.3e}", f"{values['max_e1'][j]:.3e}",
-                      f"{values['min_margin'][j]:.3f}", f"{values['max_tau'][j]:.1f}")
+                      _significant(values['min_margin'][j]), f"{values['max_tau'][j]:.1f}")
     console = Console(width=110)
     console.print(table)
     _print_disturbance_windows(console, windows, joints, after)

@@ -401,7 +401,7 @@ def monte_carlo_figure(data: SweepData, metric: str) -> "Figure":
     hist.set_xlabel(metric_label(metric))
     hist.set_ylabel("runs")
     for ax, axis in zip(panels[1:], rand):
-        for g, (label, runs) in enumerate(groups.items()):
+        for g, runs in enumerate(groups.values()):
             ax.plot([r["values"][axis["key"]] for r in runs], [worst_value(r, metric) for r in runs],
                     linestyle="none", marker=".", ms=4, color=JOINT_COLORS[g % len(JOINT_COLORS)])
         bad = [r["values"][axis["key"]] for r in data.runs if not _ok(r)]

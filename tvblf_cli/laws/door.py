@@ -285,21 +285,34 @@ class Stepper:
         self.state = law.last_state
 
     @classmethod
-    def of(cls, kind: str | Any, n: int = 7, robot: Any = None, **config: Any) -> "Stepper":
-        """A registered law by kind (config keys as keyword arguments), or an already validated config."""
+    def of(cls, kind: str | Any, n: int | None = None, robot: Any = None, **config: Any) -> "Stepper":
+        """A registered law by kind (config keys as keyword arguments), or an already validated config, for the arm
+        ``robot`` names (default the iiwa14: 7 joints) or, for a law without a model, any ``n`` joints."""
         from tvblf_cli.laws import registry
-        from tvblf_cli.robots.model import DEFAULT_ARM
+        from tvblf_cli.robots.model import DEFAULT_ARM, arm_of
 
         cfg = registry.config_model(kind).model_validate({"kind": kind, **config}) if isinstance(kind, str) else kind
-        arm = Arm(n, tuple(f"joint{i + 1}" for i in range(n)), "the arm", robot if robot is not None else DEFAULT_ARM)
+        robot = robot if robot is not None else DEFAULT_ARM
+        file = arm_of(robot)
+        if n is not None and n != file.n and robot is not DEFAULT_ARM:
+            raise LawError(f"Stepper.of: n={n}, but {file.label} has {file.n} joints; leave n out")
+        n = file.n if n is None else n
+        names = file.joints if n == file.n else tuple(f"joint{i + 1}" for i in range(n))
+        arm = Arm(n, names, file.label if n == file.n else "the arm", robot, file if n == file.n else None)
         return cls(prepare_controller(cfg, arm))
 
     def __call__(self, q: Any, dq: Any, ddq: Any, qd: Any, dqd: Any, ddqd: Any, env: Any = None, t: float = 0.0,
                  dt: float = 1e-3, lower: Any = None, upper: Any = None) -> StepResult:
         b = self.buf
         b.scal[:] = (t, dt)
-        for dst, src in ((b.q, q), (b.dq, dq), (b.ddq, ddq), (b.qd, qd), (b.dqd, dqd), (b.ddqd, ddqd)):
-            dst[:] = src
+        n = self.law.n
+        for name, dst, src in (("q", b.q, q), ("dq", b.dq, dq), ("ddq", b.ddq, ddq), ("qd", b.qd, qd),
+                               ("dqd", b.dqd, dqd), ("ddqd", b.ddqd, ddqd)):
+            value = np.asarray(src, dtype=np.float64)
+            if value.shape != (n,):  # numpy would broadcast one value to every joint without a word
+                raise LawError(f"{self.law.source.label}: {name} has shape {value.shape}; this Stepper's arm has "
+                               f"{n} joints (Stepper.of(..., n=...) or robot=...)")
+            dst[:] = value
         b.env[:] = env if env is not None else np.array([[1.0], [0.0], [0.0], [1.0], [0.0], [0.0]])
         b.lower[:] = lower if lower is not None else b.qd - b.env[0]
         b.upper[:] = upper if upper is not None else b.qd + b.env[3]

@@ -51,7 +51,7 @@ class LawBuffers:
     @classmethod
     def standalone(cls, n: int, n_signals: int) -> "LawBuffers":
         """Buffers of their own (tests and the Python API; the driver passes views of the loop's work arrays)."""
-        return cls(np.zeros(2), *(np.zeros(n) for _ in range(6)), np.zeros((6, n)), np.zeros(n), np.zeros(n),
+        return cls(np.zeros(2), *(np.zeros(n) for _ in range(6)), np.zeros((6, n)), np.zeros(n), np.zeros(n),  # type: ignore[call-arg]
                    np.zeros(n), np.zeros(n), np.zeros((max(n_signals, 1), n)))
 
 
@@ -146,6 +146,7 @@ def bind_python(source: LawSource, names: list[str], buf: LawBuffers, n: int, pa
 
     callback = _CALLBACK(entry)
     address = ctypes.cast(callback, ctypes.c_void_p).value
+    assert address is not None  # a ctypes callback always has one
     ctx = np.zeros(abi.CTX_SLOTS, dtype=np.int64)
     return BoundLaw(int(address), ctx, False, lambda status: failure.get("why", f"status {status}"),
                     [callback, entry, argv])
@@ -373,7 +374,7 @@ def bind_compiled(source: LawSource, names: list[str], buf: LawBuffers, n: int, 
     if not hasattr(source.control, "py_func"):  # a plain function run with controller.compiled: true
         from numba import njit
 
-        source.module.control = njit(source.control)
+        source.module.control = njit(source.control)  # type: ignore[union-attr]
     py = python_view()
     text = generate(source, names, n, buf.aux.shape[0] if signal_names else 0, signal_names, param_slots,
                     state_slots, model_slot, len(ctx_arr), len(pscal), len(pint), n_fn, n_addrs)

@@ -144,7 +144,7 @@ def to_value(value: Any, n: int, spec: Any = None) -> Any:
     return value
 
 
-class _ByName:
+class _ByName(tuple):  # type: ignore[type-arg]
     """Mapping-style reading of a named tuple's fields: ``params["k1"]`` and ``params.get("k1")`` as well as
     ``params.k1`` (a YAML mapping's natural reading). Integer indexing and iteration stay those of a tuple."""
 
@@ -156,10 +156,10 @@ class _ByName:
             if key in self._fields:
                 return getattr(self, key)
             raise KeyError(f"{key!r} (there is: {', '.join(self._fields) or 'nothing'})")
-        return tuple.__getitem__(self, key)  # type: ignore[arg-type]
+        return super().__getitem__(key)
 
     def __contains__(self, key: object) -> bool:
-        return key in self._fields if isinstance(key, str) else tuple.__contains__(self, key)  # type: ignore[arg-type]
+        return key in self._fields if isinstance(key, str) else super().__contains__(key)
 
     def keys(self) -> tuple[str, ...]:
         return self._fields

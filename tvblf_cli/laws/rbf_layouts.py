@@ -195,7 +195,8 @@ def activations_along(centers: np.ndarray, width: float, inputs: list[str], samp
                       times: np.ndarray) -> np.ndarray:
     """h_j at the reference for each time and joint, (times, joints, nodes): what the network sees on the task."""
     ref = sample(times)
-    x = np.stack([np.zeros_like(ref[0]) if ON_REFERENCE[n] is None else ref[ON_REFERENCE[n]] for n in inputs])
+    x = np.stack([np.zeros_like(ref[0]) if ON_REFERENCE[n] is None else ref[ON_REFERENCE[n]]  # type: ignore[index]
+                  for n in inputs])
     d2 = ((x[:, :, :, None] - centers[:, None, None, :]) ** 2).sum(0)
     return np.exp(-d2 / (2.0 * width * width))
 

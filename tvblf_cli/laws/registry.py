@@ -78,10 +78,10 @@ def config_model(kind: str) -> type[StrictModel]:
         if "kind" in params.model_fields:
             return params  # type: ignore[return-value]
         return create_model(f"{kind}_config", __base__=params,  # type: ignore[call-overload]
-                            kind=(Literal[kind], kind))  # type: ignore[valid-type]
+                            kind=(Literal[kind], kind))  # type: ignore[valid-type, arg-type]
     # A dict PARAMS (or none): the schema takes any keys; the door checks them against PARAMS when the run is built.
     return create_model(f"{kind}_config", __base__=_OpenConfig,  # type: ignore[call-overload]
-                        kind=(Literal[kind], kind))  # type: ignore[valid-type]
+                        kind=(Literal[kind], kind))  # type: ignore[valid-type, arg-type]
 
 
 def config_models() -> tuple[type[StrictModel], ...]:

@@ -278,7 +278,7 @@ def _shuffle_deflate(chunk: np.ndarray) -> bytes:
     chunk cache; any HDF5 reader (h5py, MATLAB's h5read) undoes both filters."""
     size = chunk.dtype.itemsize
     shuffled = np.ascontiguousarray(chunk.reshape(-1).view(np.uint8).reshape(-1, size).T)
-    return zlib.compress(shuffled, DEFLATE_LEVEL)
+    return zlib.compress(shuffled, DEFLATE_LEVEL)  # type: ignore[arg-type]  # an ndarray is a buffer
 
 
 def _attr_value(value: Any) -> Any:

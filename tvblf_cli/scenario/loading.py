@@ -257,18 +257,21 @@ def anchor_paths(data: Any, folder: Path) -> None:
 
 def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...],
                      layers: list[tuple[Path, Any]] | None = None) -> tuple[dict[str, Any], list[str]]:
-    """Merge the presets ``data`` extends underneath it; ``layers`` collects (file, its own mapping), top first."""
+    """Merge the presets ``data`` extends underneath it; ``layers`` collects (file, its own mapping) in the order
+    their values win: this file first, then the presets it extends from the last named to the first (each followed
+    by its own presets), so the first layer defining a key is the file whose value the scenario has."""
     anchor_paths(data, path.resolve().parent)
-    if layers is not None:
-        layers.append((path, data))
     ext = data.pop("extends", None)
     if ext is None:
+        if layers is not None:
+            layers.append((path, data))
         return data, []
     targets = [ext] if isinstance(ext, str) else ext
     if not isinstance(targets, list) or not all(isinstance(t, str) for t in targets):
         raise ScenarioError(f"{path}: extends: expected a path or a list of paths (relative to this file)")
     merged: dict[str, Any] = {}
     chain: list[str] = []
+    below: list[list[tuple[Path, Any]]] = []
     for target in targets:
         try:
             tpath = (path.parent / target).resolve()
@@ -284,14 +287,24 @@ def _resolve_extends(data: dict[str, Any], path: Path, stack: tuple[Path, ...],
         if not found:
             raise ScenarioError(f"{path}: extends: {target!r} not found (looked for {tpath})")
         base, _ = _load_mapping(tpath)
-        base, sub = _resolve_extends(base, tpath, (*stack, tpath), layers)
+        below.append([])
+        base, sub = _resolve_extends(base, tpath, (*stack, tpath), below[-1])
         merged = deep_merge(merged, base)
         chain.extend(sub + [str(tpath)])
+    if layers is not None:
+        layers.append((path, data))
+        for group in reversed(below):  # a later preset's values win over an earlier one's
+            layers.extend(group)
     return deep_merge(merged, data), chain
 
 
 def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
-    """Apply ``key.path=value`` overrides (values parsed as YAML; list items addressed by index)."""
+    """Apply ``key.path=value`` overrides (values parsed as YAML; list items addressed by index).
+
+    A changed ``kind`` replaces its mapping, as a changed ``kind`` in a file does (:func:`deep_merge`): the
+    mapping keeps only the keys earlier overrides set in it (``controller.kind=ppc controller.k2=1`` in either
+    order), so a preset's keys of the former kind are dropped rather than refused."""
+    given: dict[int, set[str]] = {}  # id of a mapping -> its keys set by the overrides so far
     for item in overrides:
         if "=" not in item:
             raise ScenarioError(f"override {item!r}: expected key.path=value")
@@ -319,6 +332,11 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | tuple[str, ...]
                 else:
                     node = node[idx]
             elif isinstance(node, dict):
+                if last and part == "kind" and isinstance(node.get("kind"), str) and value != node["kind"]:
+                    keep = {k: node[k] for k in given.get(id(node), ()) if k in node}
+                    node.clear()
+                    node.update(keep)
+                given.setdefault(id(node), set()).add(part)
                 if last:
                     node[part] = value
                 else:

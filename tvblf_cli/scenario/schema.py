@@ -142,7 +142,7 @@ def _controller_union() -> Any:
     return Annotated[Union[configs], Field(discriminator="kind")]  # type: ignore[valid-type]
 
 
-ControllerSpec = _controller_union()
+ControllerSpec: Any = _controller_union()  # the registered laws' configs, known at run time only
 
 
 class Scenario(StrictModel):

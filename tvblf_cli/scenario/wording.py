@@ -7,7 +7,7 @@ import difflib
 import re
 import types
 from dataclasses import dataclass
-from typing import Annotated, Any, Union, get_args, get_origin
+from typing import Annotated, Any, Mapping, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
 
@@ -129,7 +129,7 @@ MAX_ERRORS_EXAMINED = 200
 _RANK = {"extra_forbidden": 0, "value_error": 1, "assertion_error": 1, "missing": 3}
 
 
-def _rank(err: dict[str, Any]) -> float:
+def _rank(err: Mapping[str, Any]) -> float:
     """Sort key of an error. A scalar or list member of a union failing on a mapping the user wrote (a layout, a
     rule) says less than the mapping member's own errors, a missing key included, so it comes after them."""
     if err["type"] in _NOUNS and err["type"] not in ("dict_type", "model_type", "model_attributes_type") \
@@ -138,13 +138,13 @@ def _rank(err: dict[str, Any]) -> float:
     return _RANK.get(err["type"], 2)
 
 
-def _noun(err: dict[str, Any]) -> str | None:
+def _noun(err: Mapping[str, Any]) -> str | None:
     if err["type"] == "literal_error":
         return str(err.get("ctx", {}).get("expected", "")) or None
     return _NOUNS.get(err["type"])
 
 
-def _got(err: dict[str, Any], msg: str) -> str:
+def _got(err: Mapping[str, Any], msg: str) -> str:
     if "input" not in err or "got " in msg or isinstance(err["input"], dict):
         return ""
     shown = repr(err["input"])
@@ -211,7 +211,7 @@ def describe_validation_error(exc: ValidationError, model: Any = None) -> tuple[
             if float in leaves and any(get_origin(a) is list for a in leaves):
                 nouns = [x for x in nouns if x not in ("a number", "a list")]
                 nouns.append("one number or a list of numbers (one per joint)")
-            msg = "expected " + " or ".join(dict.fromkeys(nouns))
+            msg = "expected " + " or ".join(dict.fromkeys(x for x in nouns if x))
         elif etype in ("model_type", "dict_type", "model_attributes_type"):
             msg = "expected a mapping (key: value pairs)"
         msg += _got(err, msg)

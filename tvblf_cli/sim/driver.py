@@ -122,6 +122,10 @@ def build_plant(scenario: Scenario, arm: Arm | None = None) -> Plant:
     ref_kind, ref_P = reference.pack(scenario.trajectory, n)
     env_kind, env_P = envelope.pack(scenario.envelope, n)
     packed = prepare_controller(scenario.controller, LawArm(n, arm.joints, arm.label, scenario.robot, arm))
+    if sim.feedback == "implicit" and packed.dq_gain_aux < 0:  # else it would run explicitly, the log saying not
+        raise ScenarioError(f"simulation.feedback: implicit needs a law that logs a dq_gain signal (d tau/d dq); "
+                            f"controller {scenario.controller.kind} ({packed.source.label}) has none: use "
+                            "simulation.feedback: explicit (docs/performance.md section 6)")
     # Bind once to throw-away buffers: a compiled law's entry is generated and compiled (or loaded from cache)
     # here, so that a law that does not compile fails before any output exists.
     packed.bind(LawBuffers.standalone(n, len(packed.signal_names)))

@@ -9,7 +9,6 @@ plugin_pd_gravity.yaml sets none); ``controller.params.model_error.mass_scale=1.
 link a 10 % mass error.
 """
 
-import numpy as np
 
 from tvblf_cli.laws import kit
 from tvblf_cli.laws.params import per_joint

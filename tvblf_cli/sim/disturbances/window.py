@@ -4,7 +4,7 @@ types."""
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal, Optional
+from typing import Annotated, Optional
 
 from pydantic import AfterValidator, Field, model_validator
 
