@@ -95,3 +95,21 @@ def test_no_import_circle():
 
 def test_a_circle_would_be_found():
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+
+
+def test_ruff_finds_nothing():
+    """`ruff check` (pyproject.toml's rules) is clean, so .ci/run's lint step passes. Run here too because every
+    landing runs this file: a lint error is found by whoever adds it. Skipped where ruff is not installed (the
+    `[test]` extra alone; .ci/run installs `[lint]` and runs it after the tests)."""
+    import shutil
+    import subprocess
+    import sys
+
+    import pytest
+
+    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
+    if ruff is None:
+        pytest.skip("ruff is not installed (pip install '.[lint]')")
+    root = PKG.parent
+    res = subprocess.run([ruff, "check", "--no-cache", "."], cwd=root, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-1000:]

@@ -306,7 +306,7 @@ def _read_hdf5(path: Path, spec: FileSpec, where: str) -> tuple[np.ndarray, np.n
             for key in (qkey, tkey):
                 if key not in f or not isinstance(f[key], h5py.Dataset):
                     names: list[str] = []
-                    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+                    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)  # noqa: B023 (called at once)
                     raise ScenarioError(f"{where}: no dataset {key!r} (datasets: {', '.join(names[:20]) or 'none'})")
             q = _as_2d(f[qkey][()], qkey, where)
             t = np.asarray(f[tkey][()], dtype=np.float64).reshape(-1)
