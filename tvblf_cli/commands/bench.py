@@ -99,7 +99,18 @@ def _print(res: dict[str, Any]) -> None:
                       f"{mem['long_peak_rss_mb']:.0f} MB (log {mem['long_log_mb']:.0f} MB, {mem['long_wall_s']:.1f} s); "
                       f"{mem['short_duration_s']:g} s run: {mem['short_peak_rss_mb']:.0f} MB; growth "
                       f"{mem['growth_mb']:+.0f} MB")
-    targets = Table(title="targets (issues 7 and 18)", title_justify="left")
+    refs = res.get("references", {})
+    if refs:
+        rt = Table(title="reference kinds, the scenario's law, logged (min over repeats; median ratio beside)",
+                   title_justify="left")
+        for col in ("trajectory", "us/step", "/ sinusoid", "median / sinusoid", "evaluate ns", "step + evaluator"):
+            rt.add_column(col, justify="left" if col == "trajectory" else "right")
+        for kind, row in refs.items():
+            rt.add_row(kind, f"{row['log_step_us']:.3f}", f"{row['ratio_to_sinusoid']:.4f}",
+                       f"{row['median_ratio_to_sinusoid']:.4f}", f"{row['eval_ns']:.1f}",
+                       f"{row['eval_ratio_to_sinusoid']:.4f}")
+        console.print(rt)
+    targets = Table(title="targets (issues 7, 18 and 25)", title_justify="left")
     for col in ("target", "value", "limit", "met"):
         targets.add_column(col, justify="left" if col == "target" else "right")
     for t in res["targets"]:

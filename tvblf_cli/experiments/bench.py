@@ -62,6 +62,9 @@ TARGET_PYTHON_LAW = 5.0
 PLUGIN_PAIRS = {"plugin_nn": "nn"}
 PYTHON_LAWS = ("plugin_pd_gravity",)
 
+TARGET_REFERENCE_RATIO = 1.03
+"""A generated or file reference against the sinusoid, per logged step of the same scenario and law (issue 25)."""
+
 LONG_DURATION_S = 3600.0
 LONG_LOG_EVERY = 10
 
@@ -294,6 +297,87 @@ def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None
             })
         result["controllers"][kind] = row
     return result
+
+
+def reference_trajectories(n: int, duration: float, folder: Path) -> dict[str, dict[str, Any] | None]:
+    """The new reference kinds as overrides of the bench scenario (its own law), each drawing the article's
+    sin t on every joint so that the arm, the law and MuJoCo do the same work and only the evaluator differs
+    (a different motion changes the physics' cost by more than the 3 % measured: contacts, the law's activity):
+    a five-harmonic Fourier series whose first velocity amplitude is 1 (exactly sin t), the replay of sin t
+    sampled at 100 Hz from a CSV, and waypoints through sin t every 0.1 s, passed through (the velocity rule)."""
+    csv = folder / "bench_motion.csv"
+    t = np.arange(0.0, duration + 0.01, 0.01)
+    np.savetxt(csv, np.column_stack([t] + [np.sin(t)] * n), delimiter=",",
+               header="time," + ",".join(f"q{i}" for i in range(n)))
+    tw = np.round(np.arange(0.0, duration + 0.1, 0.1), 12)
+    return {
+        "sinusoid": None,  # the scenario's own
+        "waypoints": {"kind": "waypoints", "points": [[float(np.sin(x))] * n for x in tw], "times": tw.tolist(),
+                      "rest": False},
+        "fourier": {"kind": "fourier", "base_frequency": 1.0, "a": [[1.0, 0.0, 0.0, 0.0, 0.0]]},
+        "file": {"kind": "file", "path": str(csv)},
+    }
+
+
+def _reference_eval_ns(kind: int, P: np.ndarray, n: int, dt: float, calls: int = 200_000) -> float:
+    """Nanoseconds per compiled reference.evaluate call at monotone times dt apart (the loop's pattern), the
+    minimum of 5 runs: the evaluator's own cost, free of the physics' noise."""
+    from numba import njit
+
+    from tvblf_cli.tasks import reference
+
+    @njit(cache=False)
+    def go(kind, P, dt, calls, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
+        acc = 0.0
+        for k in range(calls):
+            reference.evaluate(kind, P, k * dt, q, dq, ddq, dddq)
+            acc += q[0]
+        return acc
+
+    out = [np.zeros(n) for _ in range(4)]
+    go(kind, P.copy(), dt, 10, *out)
+    best = np.inf
+    for _ in range(5):
+        Pc = P.copy()
+        t0 = time.perf_counter()
+        go(kind, Pc, dt, calls, *out)
+        best = min(best, time.perf_counter() - t0)
+    return best / calls * 1e9
+
+
+def reference_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """Each reference kind against the sinusoid: the scenario's own law, logged, interleaved repeat by repeat."""
+    base = _load(opts.scenario, [])
+    dt = base.scenario.simulation.timestep
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-ref-") as tmp:
+        folder = Path(tmp)
+        kinds = reference_trajectories(base.arm.n, n_steps * dt, folder)
+        scen = {kind: _load(opts.scenario, [f"duration={n_steps * dt!r}"]
+                            + ([f"trajectory={json.dumps(traj)}"] if traj is not None else []))
+                for kind, traj in kinds.items()}
+        samples: dict[str, list[float]] = {kind: [] for kind in scen}
+        for loaded in scen.values():
+            closed_loop_step(loaded, folder)  # warm-up
+        for r in range(opts.repeats):
+            log(f"references: repeat {r + 1}/{opts.repeats}")
+            for kind, loaded in scen.items():
+                samples[kind].append(closed_loop_step(loaded, folder)["wall"])
+        from tvblf_cli.tasks import reference
+
+        evals = {}
+        for kind, loaded in scen.items():
+            code, P = reference.pack(loaded.scenario.trajectory, base.arm.n)
+            evals[kind] = _reference_eval_ns(code, P, base.arm.n, dt)
+    sin = min(samples["sinusoid"])
+    for kind, s in samples.items():
+        # the evaluator's extra cost per step (one evaluation per control update and logged row, here every
+        # step) over the sinusoid's, relative to the logged step: the ratio the physics' noise cannot blur
+        extra = (evals[kind] - evals["sinusoid"]) * 1e-9 / sin
+        out[kind] = {"log_step_us": min(s) * 1e6, "ratio_to_sinusoid": min(s) / sin,
+                     "median_ratio_to_sinusoid": float(np.median(s) / np.median(samples["sinusoid"])),
+                     "eval_ns": evals[kind], "eval_ratio_to_sinusoid": 1.0 + extra}
+    return out
 
 
 def _child_rusage(cmd: list[str], env: dict[str, str] | None = None) -> tuple[int, float, float, str]:
@@ -574,6 +658,10 @@ def check_targets(res: dict[str, Any]) -> list[dict[str, Any]]:
             TARGET_SUMMARY_SHARE)
     if "process" in res:
         add("tvblf run as a whole process, warm caches (s)", res["process"]["process_s"], TARGET_PROCESS_S)
+    for kind, row in res.get("references", {}).items():
+        if kind != "sinusoid":
+            add(f"trajectory {kind} / sinusoid, logged step ({main_kind}): evaluator cost added to the step",
+                row["eval_ratio_to_sinusoid"], TARGET_REFERENCE_RATIO)
     for every, row in res.get("marginal", {}).get("by_log_every", {}).items():
         limit = TARGET_PROCESS_RATIO.get(int(every))
         if limit is not None:
@@ -602,6 +690,8 @@ def run_bench(opts: BenchOptions, log: Callable[[str], None] = lambda s: None) -
     }
     log("timing the bare step and every controller kind ...")
     res.update(controller_costs(opts, n_steps, log))
+    log("timing each reference kind against the sinusoid ...")
+    res["references"] = reference_costs(opts, n_steps, log)
     main = res["controllers"].get(res["scenario_controller"])
     if main is not None:
         # the whole simulated part of the scenario: its steps at the logged per-step cost, plus creating and closing

@@ -83,7 +83,11 @@ class FourierSpec(StrictModel):
 
 @njit(cache=True)
 def evaluate(P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
-    """Write q, dq, ddq, dddq at t. One sine and cosine per harmonic, shared by every joint. Allocates nothing."""
+    """Write q, dq, ddq, dddq at t. Allocates nothing.
+
+    One sine and cosine per call, shared by every joint and harmonic: sin/cos of (l+1) w t follow from those of
+    l w t by the angle-addition rule (rounding grows about linearly with l: ~1e-15 for the handful of harmonics
+    an excitation uses), which keeps the cost per step within the sinusoid's (docs/tasks.md, bench)."""
     n = q.shape[0]
     H = (P.shape[0] - 2) // 2
     w = P[1, 0]
@@ -92,14 +96,22 @@ def evaluate(P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
         dq[i] = 0.0
         ddq[i] = 0.0
         dddq[i] = 0.0
+    s1 = np.sin(w * t)
+    c1 = np.cos(w * t)
+    sn = s1
+    cs = c1
     for l in range(H):
         wl = w * (l + 1)
-        sn = np.sin(wl * t)
-        cs = np.cos(wl * t)
+        inv = 1.0 / wl
+        wl2 = wl * wl
+        if l > 0:
+            sn, cs = sn * c1 + cs * s1, cs * c1 - sn * s1
         for i in range(n):
             a = P[2 + l, i]
             b = P[2 + H + l, i]
-            q[i] += (a * sn - b * cs) / wl
-            dq[i] += a * cs + b * sn
-            ddq[i] += wl * (b * cs - a * sn)
-            dddq[i] -= wl * wl * (a * cs + b * sn)
+            v = a * cs + b * sn  # this harmonic's velocity; the others are its integral and derivatives
+            u = a * sn - b * cs
+            q[i] += u * inv
+            dq[i] += v
+            ddq[i] -= wl * u
+            dddq[i] -= wl2 * v
