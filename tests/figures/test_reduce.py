@@ -74,14 +74,17 @@ def test_reduced_run_keeps_every_extreme_and_the_whole_record_statistics(log2s, 
         np.testing.assert_array_equal(fn(run.signals).max(axis=0), fn(full).max(axis=0), err_msg=name)
         np.testing.assert_array_equal(fn(run.signals).min(axis=0), fn(full).min(axis=0), err_msg=name)
     e1 = derived["e1"](full)
-    np.testing.assert_allclose(run.full.rms["e1"], np.sqrt(np.mean(e1 ** 2, axis=0)), rtol=1e-12)
+    steady = full["time"] >= 1.0 - 1e-12  # the notes' RMS and N_hat's fit: t >= RunData.after (compare's window)
+    np.testing.assert_allclose(run.full.rms["e1"], np.sqrt(np.mean(e1[steady] ** 2, axis=0)), rtol=1e-12)
+    whole = reduced_run(log2s, buckets=40, after=0.0)
+    np.testing.assert_allclose(whole.full.rms["e1"], np.sqrt(np.mean(e1 ** 2, axis=0)), rtol=1e-12)
     dde1 = derived["dde1"](full)
     for j in range(7):
         got = quantiles([run.full.tails["dde1"][j]], [0.0025, 0.9975])
         assert got == [float(x) for x in np.quantile(dde1[:, j], [0.0025, 0.9975])]
     true, est = full["estimate/n_true"], full["estimate/n_hat"]
-    np.testing.assert_allclose(run.full.fit[0], np.sum(true ** 2, axis=0), rtol=1e-12)
-    np.testing.assert_allclose(run.full.fit[1], np.sum((est - true) ** 2, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(run.full.fit[0], np.sum(true[steady] ** 2, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(run.full.fit[1], np.sum((est - true)[steady] ** 2, axis=0), rtol=1e-12)
     assert run.full.interval == pytest.approx(0.001)
 
 
@@ -97,6 +100,24 @@ def test_a_figure_of_the_reduced_run_says_and_scales_as_the_full_one(log2s, monk
     red_fig = plot(runs, Style())
     texts = lambda fig: sorted(t.get_text() for t in fig.findobj(Text) if t.get_text())  # noqa: E731
     assert texts(red_fig) == texts(full_fig)  # RMS notes, margins, relative errors, labels
+    for a, b in zip(red_fig.axes, full_fig.axes):
+        np.testing.assert_allclose(a.get_ylim(), b.get_ylim(), rtol=1e-12)
+        np.testing.assert_allclose(a.get_xlim(), b.get_xlim(), rtol=1e-12)
+
+
+@pytest.mark.parametrize("window", [(0.3, 1.7), (None, 1.2)])
+def test_a_window_of_a_long_log_says_and_scales_as_the_window_of_the_full_one(log2s, monkeypatch, window):
+    """--from/--to on a long log are applied while it is read: the figure says and scales what the same window of
+    the whole log does."""
+    from matplotlib.text import Text
+
+    full_fig = FIGURES["position_error"](load_runs([log2s], start=window[0], end=window[1]), Style())
+    _keep_few(monkeypatch)
+    runs = load_runs([log2s], start=window[0], end=window[1])
+    assert runs[0].full is not None
+    red_fig = FIGURES["position_error"](runs, Style())
+    texts = lambda fig: sorted(t.get_text() for t in fig.findobj(Text) if t.get_text())  # noqa: E731
+    assert texts(red_fig) == texts(full_fig)
     for a, b in zip(red_fig.axes, full_fig.axes):
         np.testing.assert_allclose(a.get_ylim(), b.get_ylim(), rtol=1e-12)
         np.testing.assert_allclose(a.get_xlim(), b.get_xlim(), rtol=1e-12)

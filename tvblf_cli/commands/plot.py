@@ -27,6 +27,22 @@ def plot(
         "--size", help="double: 7.16 in wide, joints in two columns; single: 3.5 in wide, joints stacked")] = "double",
     dpi: Annotated[int, typer.Option("--dpi", help="PNG resolution (at least 150)")] = 300,
     no_title: Annotated[bool, typer.Option("--no-title", help="Leave out the figure title (for a paper)")] = False,
+    label: Annotated[Optional[list[str]], typer.Option(
+        "--label", "-l", help="Legend label per log, in order (repeatable), or NAME:LABEL with NAME a run's scenario "
+                              "name or log file name (default: '<scenario> (<law>)')", show_default=False)] = None,
+    joints: Annotated[Optional[str], typer.Option(
+        "--joints", help="Joints to draw: numbers or names, e.g. 1,2,4 or 2-5 (default: all)",
+        show_default=False)] = None,
+    t_from: Annotated[Optional[float], typer.Option(
+        "--from", help="Start of the time window drawn (s; default: the log's start)", show_default=False)] = None,
+    t_to: Annotated[Optional[float], typer.Option(
+        "--to", help="End of the time window drawn (s; default: the log's end)", show_default=False)] = None,
+    after: Annotated[float, typer.Option(
+        "--after", help="Start of the steady-state window of the panel notes' RMS and fit (s): t >= AFTER, as "
+                        "'tvblf compare --after'")] = 1.0,
+    jobs: Annotated[Optional[int], typer.Option(
+        "--jobs", "-j", help="Worker processes drawing the figures (default: one per core; 1: one after another)",
+        show_default=False)] = None,
 ) -> None:
     """Draw the article's figures (Figs. 1-5) from run logs alone; one file per figure, several logs overlaid."""
     from tvblf_cli.errors import TvblfError
@@ -43,6 +59,8 @@ def plot(
         raise TvblfError(f"--size: unknown size {size!r}; allowed: single, double")
     if dpi < 150 or dpi > 1200:
         raise TvblfError(f"--dpi: {dpi} is outside the allowed range 150..1200")
+    if jobs is not None and jobs < 1:
+        raise TvblfError(f"--jobs: {jobs} is not allowed; give 1 or more worker processes")
     # A directory holding summary.csv is a sweep (issue 9, docs/sweeps.md): each metric against each axis.
     for path in logs:
         if path.is_dir():
@@ -59,8 +77,11 @@ def plot(
 
     from tvblf_cli.figures import Style, default_out_dir, load_runs, write_figures
 
-    runs = load_runs(logs)
+    if not after >= 0 or after != after or after == float("inf"):
+        raise TvblfError(f"--after {after:g}: give a time in seconds, 0 or more")
+    runs = load_runs(logs, labels=label, joints=joints, start=t_from, end=t_to, after=after)
     target = out if out is not None else default_out_dir(logs, runs)
-    written = write_figures(runs, target, names, formats, Style(size=size, title=not no_title), dpi=dpi)
+    written = write_figures(runs, target, names, formats, Style(size=size, title=not no_title), dpi=dpi,
+                            workers=jobs)
     for path in written:
         typer.echo(str(path))

@@ -14,6 +14,9 @@ def reproduce(
     claims: Annotated[Optional[Path], typer.Option("--claims", help="Claims file (default: scenarios/paper/claims.yaml)",
                                                    exists=True, dir_okay=False)] = None,
     no_figures: Annotated[bool, typer.Option("--no-figures", help="Skip figures and renders")] = False,
+    jobs: Annotated[Optional[int], typer.Option(
+        "--jobs", "-j", help="Worker processes for the runs and the figures (default: one per core)",
+        show_default=False)] = None,
 ) -> None:
     """Run every experiment of the article, check each claim, draw the figures; write OUT/report.md and claims.json.
 
@@ -29,8 +32,12 @@ def reproduce(
 
     from tvblf_cli.experiments.reproduce import reproduce as run_reproduction
 
+    if jobs is not None and jobs < 1:
+        from tvblf_cli.errors import TvblfError
+
+        raise TvblfError(f"--jobs: {jobs} is not allowed; give 1 or more worker processes")
     err = Console(stderr=True)
-    rep = run_reproduction(out, quick=quick, claims_file=claims, figures=not no_figures,
+    rep = run_reproduction(out, quick=quick, claims_file=claims, figures=not no_figures, jobs=jobs,
                            progress=lambda msg: err.print(f"[dim]{msg}[/dim]") if sys.stderr.isatty() else None)
     console = Console(width=110)
     for r in rep.results:

@@ -7,6 +7,7 @@ module only orchestrates: run the scenarios, evaluate the claims on the logs, pl
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
@@ -115,13 +116,15 @@ def _metric_lookup(logs: dict[str, RunLog],
 
 
 def run_all(spec: ClaimsFile, claims_path: Path, out: Path, quick: bool,
-            progress: Callable[[str], None] | None = None) -> tuple[dict[str, RunOutcome], dict[str, RunLog]]:
+            progress: Callable[[str], None] | None = None,
+            jobs: int | None = None) -> tuple[dict[str, RunOutcome], dict[str, RunLog]]:
+    """Every run of the claims file, in ``jobs`` worker processes (default: one per core; the runs are independent).
+    Every scenario is loaded (and so checked) before the first run starts; the outcomes and logs are in the claims
+    file's order, whichever run ended first."""
     from tvblf_cli.scenario import load_scenario
-    from tvblf_cli.sim.driver import run
 
     runs_dir = out / "runs"
-    outcomes: dict[str, RunOutcome] = {}
-    logs: dict[str, RunLog] = {}
+    planned: list[tuple[str, Any, str, list[str], bool]] = []
     for name, rs in spec.runs.items():
         scenario_path = (claims_path.parent / rs.scenario).resolve()
         overrides = [f"name={name}", *rs.overrides]
@@ -130,31 +133,125 @@ def run_all(spec: ClaimsFile, claims_path: Path, out: Path, quick: bool,
             overrides.append(f"duration={rs.quick_duration}")
         if quick:
             overrides += rs.quick_overrides
-        loaded = load_scenario(scenario_path, overrides)
-        if progress:
-            progress(f"run {name} ({loaded.scenario.duration:g} s simulated)")
-        started = time.perf_counter()
-        try:
-            result = run(loaded, runs_dir)
-            status, reason, path = result.status, result.reason, result.path
-        except (SimulationDiverged, Interrupted) as exc:
-            path = runs_dir / f"{name}.h5"
-            status = "diverged" if isinstance(exc, SimulationDiverged) else "interrupted"
-            reason = str(exc)
-            if isinstance(exc, Interrupted):
-                raise
+        planned.append((name, load_scenario(scenario_path, overrides), str(scenario_path), overrides, use_quick))
+    ended = run_parallel([p[1] for p in planned], runs_dir, jobs, progress)
+    outcomes: dict[str, RunOutcome] = {}
+    logs: dict[str, RunLog] = {}
+    for (name, loaded, scenario_path, overrides, use_quick), (status, reason, path, wall) in zip(planned, ended):
         logs[name] = read_log(path)
         t = logs[name].time
-        outcomes[name] = RunOutcome(name, str(scenario_path), path, status, reason, loaded.scenario.duration,
-                                    use_quick, time.perf_counter() - started, rs.status,
-                                    float(t[-1]) if len(t) else 0.0, overrides[1:])
+        outcomes[name] = RunOutcome(name, scenario_path, path, status, reason, loaded.scenario.duration, use_quick,
+                                    wall, spec.runs[name].status, float(t[-1]) if len(t) else 0.0, overrides[1:])
     return outcomes, logs
 
 
+_PLANNED: list[Any] = []
+"""The loaded scenarios of the current :func:`run_parallel`, inherited by its forked workers."""
+
+
+def _cost(loaded: Any) -> float:
+    """Physics steps: what a run's wall time goes with (the dearest are started first)."""
+    return float(loaded.scenario.duration) / float(loaded.scenario.simulation.timestep)
+
+
+def _run_one(index: int, runs_dir: Path) -> tuple[str, str, str, float, str, int]:
+    """One run in a worker: (status, reason, log path, wall s, error class, signal). A user error or an
+    interruption comes back as values (their exceptions do not all survive pickling), a bug as itself."""
+    from tvblf_cli.sim.driver import run
+
+    loaded = _PLANNED[index]
+    started = time.perf_counter()
+    path = runs_dir / f"{loaded.scenario.name}.h5"
+    try:
+        result = run(loaded, runs_dir)
+        return result.status, result.reason, str(result.path), time.perf_counter() - started, "", 0
+    except Interrupted as exc:
+        return "interrupted", str(exc), str(exc.path or path), time.perf_counter() - started, "Interrupted", \
+            exc.exit_code - 128
+    except SimulationDiverged as exc:
+        return "diverged", str(exc), str(exc.path or path), time.perf_counter() - started, "", 0
+    except TvblfError as exc:
+        return "failed", str(exc), str(path), time.perf_counter() - started, "TvblfError", exc.exit_code
+
+
+def run_parallel(loaded: list[Any], runs_dir: Path, jobs: int | None = None,
+                 progress: Callable[[str], None] | None = None) -> list[tuple[str, str, Path, float]]:
+    """Simulate each loaded scenario into ``runs_dir``: (status, reason, log path, wall s) per scenario, in order.
+
+    Raises:
+        Interrupted: SIGINT/SIGTERM (each run stopped keeps its log, status 'interrupted').
+        TvblfError: a run refused to start (its message, as a serial run would say it).
+    """
+    import multiprocessing
+    import signal
+    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+
+    from tvblf_cli.figures.pool import default_workers
+
+    workers = max(1, min(default_workers() if jobs is None else jobs, len(loaded)))
+    results: list[tuple[str, str, str, float, str, int] | None] = [None] * len(loaded)
+    order = sorted(range(len(loaded)), key=lambda i: -_cost(loaded[i]))
+    _PLANNED[:] = loaded
+    if progress:
+        progress(f"{len(loaded)} runs in {workers} worker process{'es' if workers > 1 else ''}")
+    try:
+        if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
+            for i in order:
+                results[i] = _run_one(i, runs_dir)
+                _raise_for(results[i])  # type: ignore[arg-type]
+        else:
+            # Workers are forked with SIGINT ignored until a run installs its own handler (sim/driver.py): Ctrl-C,
+            # sent to the whole process group, stops each run at its next chunk and keeps its log.
+            old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+                futures = {pool.submit(_run_one, i, runs_dir): i for i in order}
+            finally:
+                signal.signal(signal.SIGINT, old)
+            try:
+                pending = set(futures)
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                    for fut in finished:
+                        i = futures[fut]
+                        results[i] = fut.result()
+                        if progress:
+                            progress(f"run {loaded[i].scenario.name} {results[i][0]} "  # type: ignore[index]
+                                     f"({results[i][3]:.1f} s)")  # type: ignore[index]
+                        _raise_for(results[i])  # type: ignore[arg-type]
+            except BaseException as exc:
+                if isinstance(exc, KeyboardInterrupt):
+                    for proc in list(getattr(pool, "_processes", {}).values()):
+                        with contextlib.suppress(OSError):  # a worker not reached by the group's Ctrl-C
+                            os.kill(proc.pid, signal.SIGINT)
+                pool.shutdown(wait=True, cancel_futures=True)
+                if isinstance(exc, KeyboardInterrupt):
+                    raise Interrupted("reproduction interrupted by SIGINT; the runs stopped keep their logs in "
+                                      f"{runs_dir}", signal.SIGINT) from None
+                raise
+            pool.shutdown(wait=True)
+    finally:
+        _PLANNED.clear()
+    return [(r[0], r[1], Path(r[2]), r[3]) for r in results]  # type: ignore[index]
+
+
+def _raise_for(result: tuple[str, str, str, float, str, int]) -> None:
+    """A run that was interrupted or refused: the error the serial reproduction raised."""
+    status, reason, path, _wall, error, code = result
+    if error == "Interrupted":
+        raise Interrupted(reason, code, Path(path))
+    if error == "TvblfError":
+        err = TvblfError(reason)
+        err.exit_code = code
+        raise err
+
+
 def reproduce(out: str | Path = "outputs/reproduction", quick: bool = False, claims_file: Path | None = None,
-              figures: bool = True, progress: Callable[[str], None] | None = None) -> Reproduction:
+              figures: bool = True, progress: Callable[[str], None] | None = None,
+              jobs: int | None = None) -> Reproduction:
     """Run the article's experiments, evaluate its claims and write the report. Never raises for a claim that
-    changed: the returned :class:`Reproduction` says so (``ok``)."""
+    changed: the returned :class:`Reproduction` says so (``ok``). The runs, and then the figures, are drawn in
+    ``jobs`` worker processes (default: one per core)."""
     from tvblf_cli.logs import check_writable
 
     started = time.perf_counter()
@@ -167,7 +264,7 @@ def reproduce(out: str | Path = "outputs/reproduction", quick: bool = False, cla
         claims_path = paper_dir("pass --claims FILE") / "claims.yaml"
     spec = load_claims(claims_path)
     check_writable(out)
-    outcomes, logs = run_all(spec, claims_path, out, quick, progress)
+    outcomes, logs = run_all(spec, claims_path, out, quick, progress, jobs)
     durations = {k: float(o.duration) for k, o in outcomes.items() if o.duration is not None}
     metric_of = _metric_lookup(logs, durations)
 
@@ -179,7 +276,7 @@ def reproduce(out: str | Path = "outputs/reproduction", quick: bool = False, cla
     if spec.summary is not None:
         rep.summary = summarise(spec.summary, logs, durations)
     if figures:
-        _make_figures(rep, logs, progress, figure_sets(spec), drag_frames=spec.figures is None)
+        _make_figures(rep, logs, progress, figure_sets(spec), drag_frames=spec.figures is None, jobs=jobs)
     rep.wall_s = time.perf_counter() - started
     write_report(rep)
     return rep
@@ -232,20 +329,48 @@ def summarise(spec: SummarySpec, logs: dict[str, RunLog],
 
 
 def _make_figures(rep: Reproduction, logs: dict[str, RunLog], progress: Callable[[str], None] | None,
-                  sets: FigureSets, drag_frames: bool = True) -> None:
-    from tvblf_cli import figures
+                  sets: FigureSets, drag_frames: bool = True, jobs: int | None = None) -> None:
+    """Every figure of every set, drawn in parallel (figures.pool); a set whose figure fails is reported in the
+    verdict, not hidden, and the others are still drawn."""
+    import dataclasses
 
+    from tvblf_cli import figures
+    from tvblf_cli.figures.pool import FigureJob, draw_all
+    from tvblf_cli.logs import check_writable
+
+    run_sets: list[list[Any]] = []
+    figure_jobs: list[FigureJob] = []
+    keys: list[str] = []
+    style = dataclasses.replace(figures.Style(), dpi=200)
     for key, runs, _title, names in sets:
         if not all(r in logs for r in runs):
             continue
-        if progress:
-            progress(f"figures {key}")
         try:
             data = [figures.run_data(logs[r]) for r in runs]
             figures.label_runs(data)
-            rep.figures[key] = figures.write_figures(data, rep.out / "figures" / key, names=names, dpi=200)
-        except Exception as exc:  # a figure failing is reported in the verdict, not hidden
+            folder = rep.out / "figures" / key
+            check_writable(folder)
+        except Exception as exc:
             rep.figure_errors.append(f"{key}: {type(exc).__name__}: {exc}")
+            continue
+        for name in names or figures.FIGURES:
+            figure_jobs.append(FigureJob(len(run_sets), name, folder, ("png",), style, 200))
+            keys.append(key)
+        run_sets.append(data)
+    if progress:
+        progress(f"figures: {len(figure_jobs)} of {len(run_sets)} sets")
+    drawn = draw_all(run_sets, figure_jobs, jobs, keep_going=True)
+    failed: set[str] = set()
+    for key, job, paths in zip(keys, figure_jobs, drawn):
+        if isinstance(paths, Exception):
+            if key not in failed:  # one line per set, as before: its first failing figure
+                rep.figure_errors.append(f"{key}: {type(paths).__name__}: {paths}")
+                failed.add(key)
+            continue
+        if key not in failed:
+            rep.figures.setdefault(key, []).extend(paths)
+    for key in failed:
+        rep.figures.pop(key, None)
     if not drag_frames:
         return
     for key, run, times, stem, title in DRAG_FRAMES:

@@ -7,12 +7,18 @@ from typing import TYPE_CHECKING
 import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
     from tvblf_cli.logs import RunLog
+
+
+RMS_AFTER = 1.0
+"""The default start of the steady-state window: ``tvblf compare``'s ``--after`` default (tests/figures/
+test_paper_controls.py holds the two together)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,21 @@ class RunData:
     full: Any = None
     """A :class:`tvblf_cli.figures.reduce.FullRecord` when the arrays hold only a long log's per-bucket extremes
     (figures.reduce): the statistics over every row that the figures print or clip by. None: the arrays are the log."""
+    source: str = ""
+    """The log file's name without its suffix ("" for a log not read from a file)."""
+    law: str = ""
+    """The law as the legend names it: the controller kind, or a plugin law's file name."""
+    numbers: tuple[int, ...] = ()
+    """The joints' numbers in the arm (1-based), when only some joints are drawn (``--joints``); () for all."""
+    display: str = ""
+    """The run's name in titles: its label without the status tag."""
+    after: float = RMS_AFTER
+    """Where the steady state starts (s): the panel notes' RMS and N_hat's fit cover t >= after, the window of
+    ``tvblf compare --after`` (default RMS_AFTER, compare's default), so that figure and table agree."""
+
+    @property
+    def joint_numbers(self) -> tuple[int, ...]:
+        return self.numbers or tuple(range(1, self.n + 1))
 
     @property
     def n(self) -> int:
@@ -165,6 +186,19 @@ def reference_period(attrs: dict[str, Any]) -> float | None:
         return None
 
 
+def law_name(attrs: dict[str, Any], controller: str) -> str:
+    """The controller kind, or for a plugin law its file's name (every plugin law logs the kind 'plugin')."""
+    if controller != "plugin" or not isinstance(attrs.get("scenario_yaml"), str):
+        return controller
+    try:
+        import yaml
+
+        path = ((yaml.safe_load(attrs["scenario_yaml"]) or {}).get("controller") or {}).get("path")
+    except Exception:  # a damaged scenario text keeps the kind
+        return controller
+    return Path(str(path)).stem if path else controller
+
+
 def run_data(log: "RunLog", label: str | None = None) -> RunData:
     """The figures' view of a log already in memory."""
     attrs = log.attrs
@@ -182,8 +216,9 @@ def run_data(log: "RunLog", label: str | None = None) -> RunData:
         limits_arr = None
     name = log.name
     controller = log.controller
+    law = law_name(attrs, controller)
     return RunData(
-        label=label or (f"{name} ({controller})" if controller else name),
+        label=label or (f"{name} ({law})" if law else name),
         name=name,
         controller=controller,
         status=log.status,
@@ -194,16 +229,25 @@ def run_data(log: "RunLog", label: str | None = None) -> RunData:
         torque_limits=limits_arr,
         windows=disturbance_windows(attrs),
         period=reference_period(attrs),
+        source=Path(log.path).stem if getattr(log, "path", None) else "",
+        law=law,
     )
 
 
-def label_runs(runs: Sequence[RunData]) -> None:
-    """Make legend labels unique: 'scenario (controller)', with a status tag for failed runs."""
-    seen: dict[str, int] = {}
-    for run in runs:
-        base = f"{run.name} ({run.controller})" if run.controller else run.name
-        seen[base] = seen.get(base, 0) + 1
-        label = base if seen[base] == 1 else f"{base} #{seen[base]}"
-        if run.failed:
-            label += f" [{run.status.upper()}]"
-        run.label = label
+def label_runs(runs: Sequence[RunData], labels: Sequence[str | None] | None = None) -> None:
+    """Legend labels: the one given per run (``tvblf plot --label``), else 'scenario (law)'; two runs that would
+    read the same are told apart by their log file's name (else '#2', '#3'); a failed run gets its status."""
+    given = list(labels or [])
+    given += [None] * (len(runs) - len(given))
+    bases = [g if g else (f"{r.name} ({r.law or r.controller})" if (r.law or r.controller) else r.name)
+             for r, g in zip(runs, given)]
+    for i, (run, base) in enumerate(zip(runs, bases)):
+        same = [k for k, b in enumerate(bases) if b == base and not given[k]]
+        if not given[i] and len(same) > 1:
+            stems = [runs[k].source for k in same]
+            if all(stems) and len(set(stems)) == len(stems) and any(st != run.name for st in stems):
+                base = f"{base} [{run.source}]"
+            elif same.index(i) > 0:
+                base = f"{base} #{same.index(i) + 1}"
+        run.display = base
+        run.label = base + (f" [{run.status.upper()}]" if run.failed else "")

@@ -8,7 +8,8 @@ import numpy as np
 
 from tvblf_cli.figures.data import RunData
 from tvblf_cli.figures.panels import (
-    _check_joints, _finish, _grid_height, _joint_grid, _joint_title, _limits, _line, _mark_spikes,
+    _check_joints, _finish, _grid_height, _joint_grid, _joint_title, _limits, _line, _mark_spikes, rms_window_text,
+    steady,
 )
 from tvblf_cli.figures.style import REF_COLOR, RUN_COLORS, Style, _Canvas, _with_style
 
@@ -61,7 +62,7 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
                     ref = float(np.sqrt(sum_true / rows)) if rows else 0.0
                     err = float(np.sqrt(sum_err / rows)) if rows else 0.0
                 else:
-                    ok = np.isfinite(est) & np.isfinite(true)
+                    ok = np.isfinite(est) & np.isfinite(true) & steady(run)  # compare's fit_ratio window
                     ref = float(np.sqrt(np.mean(true[ok] ** 2))) if ok.any() else 0.0
                     err = float(np.sqrt(np.mean((est[ok] - true[ok]) ** 2))) if ok.any() else 0.0
                 fits.append(f"{err / ref:.2f}" if ref > 0 else "n/a")
@@ -82,5 +83,6 @@ def plot_estimate(runs: list[RunData], style: Style) -> "Figure":
                     _mark_spikes(ax, runs, [np.nan_to_num(r[key][:, j]) for r in runs], lims, style, colors)
         fit = " | ".join(fits)
         _joint_title(ax, runs[0].joint_names[j], [f"RMS(N̂−N)/RMS(N) = {fit}", f"rel. RMS error {fit}", fit])
-    _finish(fig, grid, runs, style, "Unknown term and its estimate", r"$N,\ \hat N$ [N m]")
+    _finish(fig, grid, runs, style, "Unknown term and its estimate", r"$N,\ \hat N$ [N m]",
+            window=rms_window_text(runs))
     return fig

@@ -10,7 +10,7 @@ from typing import Callable, Sequence
 from tvblf_cli.errors import LogFormatError, OutputError
 from tvblf_cli.figures.acceleration import plot_acceleration, plot_acceleration_error
 from tvblf_cli.figures.band import plot_band
-from tvblf_cli.figures.data import NEEDED, OPTIONAL, RunData, label_runs, run_data
+from tvblf_cli.figures.data import NEEDED, OPTIONAL, RMS_AFTER, RunData, label_runs, run_data
 from tvblf_cli.figures.estimate import plot_estimate
 from tvblf_cli.figures.learning import plot_learning
 from tvblf_cli.figures.reference import plot_reference
@@ -40,25 +40,40 @@ ARTICLE_FIGURES = ("position_error", "velocity_error", "acceleration", "accelera
 """The figures of the article (docs/figures.md): what `tvblf reproduce` draws for the article's own claims."""
 
 
-def load_runs(paths: Sequence[str | Path]) -> list[RunData]:
-    """Read and check every log before any figure is drawn (one bad file: one-line error, nothing written).
+def load_runs(paths: Sequence[str | Path], labels: Sequence[str] | None = None, joints: str | None = None,
+              start: float | None = None, end: float | None = None, after: float = RMS_AFTER) -> list[RunData]:
+    """Read and check every log before any figure is drawn (one bad file or option: one-line error, nothing
+    written), then keep what the figures are to show (figures.select): ``labels`` (one per log, or NAME:LABEL
+    pairs), ``joints`` ("1,2,4"), the rows in [``start``, ``end``]; ``after`` starts the notes' RMS window.
 
     A log longer than figures.reduce.REDUCE_ABOVE_ROWS is read in slabs and reduced to the rows of its drawn
     series' per-bucket extremes, with its whole-record statistics (docs/figures.md, Long logs)."""
     from tvblf_cli.figures.reduce import REDUCE_ABOVE_ROWS, reduced_run
+    from tvblf_cli.figures.select import check_window, parse_joints, parse_labels, select_joints, window_run
     from tvblf_cli.logs import read_log
 
+    check_window(start, end)
     lengths = [_rows(p) for p in paths]
     runs = []
     for p, rows in zip(paths, lengths):
         if rows > REDUCE_ABOVE_ROWS:
-            runs.append(reduced_run(p, tail_rows=sum(lengths)))
-            continue
-        log = read_log(p, datasets=("time",) + NEEDED, optional=OPTIONAL)
-        if log["state/q"].ndim != 2 or log["state/q"].shape[0] == 0:
-            raise LogFormatError(f"{p}: the log has no rows to plot")
-        runs.append(run_data(log))
-    label_runs(runs)
+            run = reduced_run(p, tail_rows=sum(lengths), window=(start, end), after=after)
+            if len(run.time) < 2:
+                window_run(run, start, end, p)  # says which window and what the log holds
+        else:
+            log = read_log(p, datasets=("time",) + NEEDED, optional=OPTIONAL)
+            if log["state/q"].ndim != 2 or log["state/q"].shape[0] == 0:
+                raise LogFormatError(f"{p}: the log has no rows to plot")
+            run = window_run(run_data(log), start, end, p)
+            run.after = after
+        runs.append(run)
+    picked = parse_joints(joints, runs)
+    if picked is not None:
+        from tvblf_cli.figures.panels import _check_joints
+
+        _check_joints(runs)
+        runs = [select_joints(r, picked) for r in runs]
+    label_runs(runs, parse_labels(labels, runs, paths))
     return runs
 
 
@@ -87,9 +102,14 @@ def save_figure(fig: "Figure", path: Path, fmt: str, dpi: int) -> Path:
     """Write ``fig`` atomically (temporary file renamed into place); PNG at ``dpi``, PDF/SVG as vectors."""
     import matplotlib
 
+    from tvblf_cli.figures.panels import layout_once
+
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         with matplotlib.rc_context(getattr(fig, "_tvblf_rc", STYLE_RC)):
+            if fmt == "png" and fig.get_layout_engine() is not None and fig.dpi != dpi:
+                fig.set_dpi(dpi)  # text is measured for the layout as it will be drawn
+            layout_once(fig)  # saved in several formats: laid out once, not at each save
             metadata = {"Software": None} if fmt == "png" else None
             fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
         os.replace(tmp, path)
@@ -103,15 +123,18 @@ def save_figure(fig: "Figure", path: Path, fmt: str, dpi: int) -> Path:
 
 
 def write_figures(runs: Sequence[RunData], out_dir: Path, names: Sequence[str] | None = None,
-                  formats: Sequence[str] = ("png",), style: Style | None = None, dpi: int = 300) -> list[Path]:
-    """Build the named figures and write each in every format; returns the files written."""
+                  formats: Sequence[str] = ("png",), style: Style | None = None, dpi: int = 300,
+                  workers: int | None = None) -> list[Path]:
+    """Build the named figures and write each in every format; returns the files written, in the order of
+    ``names`` then ``formats``. The figures are drawn in ``workers`` processes (default: one per core;
+    figures.pool)."""
+    import dataclasses
+
+    from tvblf_cli.figures.pool import FigureJob, draw_all
     from tvblf_cli.logs import check_writable
 
     names = list(names or FIGURES)
     check_writable(out_dir)
-    written = []
-    for name in names:
-        fig = FIGURES[name](runs, style or Style())
-        for fmt in formats:
-            written.append(save_figure(fig, out_dir / f"{name}.{fmt}", fmt, dpi))
-    return written
+    style = dataclasses.replace(style or Style(), dpi=dpi)
+    jobs = [FigureJob(0, name, Path(out_dir), tuple(formats), style, dpi) for name in names]
+    return [path for paths in draw_all([list(runs)], jobs, workers) for path in paths]

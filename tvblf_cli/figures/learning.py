@@ -85,7 +85,7 @@ def plot_learning(runs: list[RunData], style: Style) -> "Figure":
     """Learning curves (tracking error and fit ratio per reference period), the weights, and N̂ against N."""
     n = _check_joints(runs)
     double = style.size == "double"
-    canvas = _Canvas(style, 6.2 if double else 10.0)
+    canvas = _Canvas(style, 6.2 if double else 8.0)  # single: a 9.5 in column with its caption
     fig = canvas.fig
     rows, cols = (3, 2) if double else (5, 1)
     axes = fig.subplots(rows, cols, squeeze=False).reshape(-1)

@@ -164,8 +164,9 @@ def _joint_grid(fig: "Figure", n: int, layout: str, extra: int = 0) -> _Grid:
 
 
 def _finish(fig: "Figure", grid: _Grid, runs: Sequence[RunData], style: Style, what: str, ylabel: str | None,
-            legend_cols: int | None = None) -> None:
-    """Shared axis labels, windows, failure marks, the title and the legend."""
+            legend_cols: int | None = None, window: str = "") -> None:
+    """Shared axis labels, windows, failure marks, the title and the legend; ``window``: the steady-state window
+    the panel notes cover ('t ≥ 1 s'), said in the title."""
     from matplotlib.ticker import MaxNLocator
 
     for ax in grid.time_axes:
@@ -176,7 +177,7 @@ def _finish(fig: "Figure", grid: _Grid, runs: Sequence[RunData], style: Style, w
     fig.supxlabel("time t [s]")
     if ylabel:
         fig.supylabel(ylabel)
-    title = _title(what, runs, style.width) if style.title else None
+    title = _title(what, runs, style.width, window) if style.title else None
     color = STATUS_COLOR if any(r.failed for r in runs) else "black"
     handles, labels = _collect_legend(fig)
     if grid.free is not None or not handles:
@@ -211,20 +212,24 @@ def _time_span(runs: Sequence[RunData]) -> tuple[float, float]:
     return lo, hi if hi > lo else lo + 1.0
 
 
-def _title(what: str, runs: Sequence[RunData], width_in: float) -> str:
-    """The figure title; failed runs are named with their status (and reason, for a single run), wrapped to fit."""
+def _title(what: str, runs: Sequence[RunData], width_in: float, window: str = "") -> str:
+    """The figure title; failed runs are named with their status (and reason, for a single run), wrapped to fit;
+    ``window``: the notes' steady-state window."""
     import textwrap
 
     if len(runs) == 1:
         run = runs[0]
-        lines = [f"{what}: {run.name} ({run.controller})" if run.controller else f"{what}: {run.name}"]
+        shown = run.display or (f"{run.name} ({run.law or run.controller})" if run.law or run.controller else run.name)
+        lines = [f"{what}: {shown}"]
         if run.failed:
             lines.append(f"{run.status.upper()}" + (f": {run.status_reason}" if run.status_reason else ""))
     else:
         lines = [what]
         failed = [r for r in runs if r.failed]
         if failed:
-            lines.append("; ".join(f"{r.name}: {r.status.upper()}" for r in failed))
+            lines.append("; ".join(f"{r.display or r.name}: {r.status.upper()}" for r in failed))
+    if window:
+        lines[0] += f"; notes over {window}"
     # DejaVu Sans averages about 0.55 em per character
     chars = max(20, int(width_in * 72 / (float(STYLE_RC["figure.titlesize"]) * 0.56)))
     return "\n".join(textwrap.fill(line, chars) for line in lines)
@@ -286,37 +291,59 @@ def _note(ax: "Axes", note: str | Sequence[str]) -> None:
         ax._tvblf_notes = variants  # type: ignore[attr-defined]
 
 
+NOTE_MEASURE_DPI = 100.0
+"""Notes are measured at this resolution whatever the output's, so that --dpi 150 and --dpi 600 keep the same note
+(text hinted at a low resolution is a little wider)."""
+
+
 def _fit_notes(fig: "Figure") -> None:
-    """Swap each right-hand note for a shorter variant (then a smaller font) until it clears the left title."""
+    """Lay the figure out once, then swap each right-hand note for a shorter variant (then a smaller font) until it
+    clears the left title by 4 pt; the layout is then frozen, so that saving lays out nothing again.
+
+    A note sits on the title row beside the bolder, taller joint name, so swapping it changes no margin: one layout
+    holds. Widths are measured as text, without drawing the figure. (Four layouts and draws per figure, then a fifth
+    at saving, were ~40 % of tvblf plot's time.)"""
     axes = [ax for ax in fig.axes if getattr(ax, "_tvblf_notes", None)]
     if not axes:
         return
-    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    from matplotlib.backends.backend_agg import RendererAgg
 
-    def clashes(ax: "Axes") -> bool:
-        left = ax._left_title.get_window_extent(renderer)  # type: ignore[attr-defined]
-        right = ax._right_title.get_window_extent(renderer)  # type: ignore[attr-defined]
-        box = ax.get_window_extent(renderer)
-        gap = 4.0 * fig.dpi / 72.0
-        return (bool(ax._left_title.get_text()) and right.x0 < left.x1 + gap) or right.x0 < box.x0  # type: ignore[attr-defined]
+    layout_once(fig)
+    measure = RendererAgg(1, 1, NOTE_MEASURE_DPI)
 
-    for _ in range(4):
-        fig.draw_without_rendering()
-        changed = False
-        for ax in axes:
-            if not clashes(ax):
-                continue
-            variants = ax._tvblf_notes  # type: ignore[attr-defined]
-            current = ax._right_title.get_text()  # type: ignore[attr-defined]
-            k = variants.index(current) if current in variants else len(variants) - 1
-            if k + 1 < len(variants):
-                ax._right_title.set_text(variants[k + 1])  # type: ignore[attr-defined]
-                changed = True
-            elif ax._right_title.get_fontsize() > 5.6:  # type: ignore[attr-defined]
-                ax._right_title.set_fontsize(5.5)  # type: ignore[attr-defined]
-                changed = True
-        if not changed:
-            break
+    def width(title: Any, text: str, size: float | None = None) -> float:
+        """The width of ``text`` in ``title``'s font (inches)."""
+        if not text:
+            return 0.0
+        prop = title.get_fontproperties().copy()
+        if size is not None:
+            prop.set_size(size)
+        s, ismath = title._preprocess_math(text)
+        return float(measure.get_text_width_height_descent(s, prop, ismath)[0]) / NOTE_MEASURE_DPI
+
+    gap = 4.0 / 72.0
+    for ax in axes:
+        variants = ax._tvblf_notes  # type: ignore[attr-defined]
+        left, right = ax._left_title, ax._right_title  # type: ignore[attr-defined]
+        room = ax.get_position().width * fig.get_figwidth()
+        taken = width(left, left.get_text()) + gap if left.get_text() else 0.0
+        k = 0
+        while width(right, variants[k]) > room - taken and k + 1 < len(variants):
+            k += 1
+        right.set_text(variants[k])
+        if width(right, variants[k]) > room - taken:
+            right.set_fontsize(5.5)
+
+
+def layout_once(fig: "Figure") -> None:
+    """Run the figure's constrained layout now and freeze its result: later draws (saving, in every format) place
+    nothing again. Without this, matplotlib lays the figure out anew at every draw."""
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    engine = fig.get_layout_engine()
+    if isinstance(engine, ConstrainedLayoutEngine):
+        engine.execute(fig)
+        fig.set_layout_engine("none")
 
 
 def _check_joints(runs: Sequence[RunData]) -> int:
@@ -327,11 +354,16 @@ def _check_joints(runs: Sequence[RunData]) -> int:
     return n
 
 
+COLUMN_PANEL_IN = 0.6
+"""Height of a stacked panel in the single-column layout: 7 joints and the envelope panel in 5.9 in, which leaves a
+9.5 in journal column (IEEE's text height is 9.6 in) room for the caption. (At 0.95 in a panel, 8.5 in.)"""
+
+
 def _grid_height(style: Style, n_panels: int) -> float:
     if style.layout == "grid":
         rows = math.ceil(n_panels / 2)
         return 1.45 * rows + 0.9
-    return 0.95 * n_panels + 0.9
+    return COLUMN_PANEL_IN * n_panels + 1.1
 
 
 def _fmt_angle(value: float, unit: str = "rad") -> str:
@@ -343,10 +375,24 @@ def _fmt_angle(value: float, unit: str = "rad") -> str:
     return f"{value:.3g} {unit}"
 
 
-def _rms_note(values: Sequence[np.ndarray], unit: str, whole: Sequence[float | None] | None = None) -> str:
-    """'RMS 4.66 mrad' (one run) or 'RMS 4.66 | 4.70 mrad' (runs in legend order), over the whole record.
+def steady(run: RunData) -> np.ndarray:
+    """The rows of the steady-state window t >= run.after (as analysis.metrics.window takes them)."""
+    return run.time >= run.after - 1e-12
 
-    ``whole``: per value, its RMS over the whole record when the array holds only a long log's extremes (None: the
+
+def rms_window_text(runs: Sequence[RunData]) -> str:
+    """'t ≥ 1 s': the window the RMS notes cover, '' when it is every row shown."""
+    starts = {r.after for r in runs}
+    first = min((float(r.time[0]) for r in runs if len(r.time)), default=0.0)
+    after = max(starts)
+    return f"t ≥ {after:g} s" if len(starts) == 1 and after > first + 1e-12 else ""
+
+
+def _rms_note(values: Sequence[np.ndarray], unit: str, whole: Sequence[float | None] | None = None) -> str:
+    """'RMS 4.66 mrad' (one run) or 'RMS 4.66 | 4.70 mrad' (runs in legend order); ``values``: each run's series
+    over its steady-state rows (:func:`steady`; the figure's title names that window, ``rms_window_text``).
+
+    ``whole``: per value, its RMS over every such row when the array holds only a long log's extremes (None: the
     array is the whole record)."""
     parts = []
     for i, v in enumerate(values):
@@ -411,6 +457,9 @@ def _per_joint(runs: list[RunData], style: Style, what: str, signal: Callable[[R
             if clipped:
                 _mark_spikes(ax, runs, shown, lims, style)
         whole = _whole_rms(runs, key, j, scale) if reduced and rms else None  # type: ignore[arg-type]
-        _joint_title(ax, runs[0].joint_names[j], _rms_note(shown, _unit_tex(shown_unit), whole) if rms else "")
-    _finish(fig, grid, runs, style, what, f"{symbol} [{_unit_tex(shown_unit)}]")
+        note = _rms_note([v[steady(r), j] * scale for r, v in zip(runs, values)], _unit_tex(shown_unit),
+                         whole) if rms else ""
+        _joint_title(ax, runs[0].joint_names[j], note)
+    _finish(fig, grid, runs, style, what, f"{symbol} [{_unit_tex(shown_unit)}]", window=rms_window_text(runs) if rms
+            else "")
     return fig

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from tvblf_cli.figures.data import NEEDED, OPTIONAL, RunData, run_data
+from tvblf_cli.figures.data import NEEDED, OPTIONAL, RMS_AFTER, RunData, run_data
 from tvblf_cli.figures.quantiles import Tails
 
 REDUCE_ABOVE_ROWS = 250_000
@@ -60,10 +60,11 @@ edge, |tau_cmd - tau| and the signed band use (figures.band): every series whose
 
 @njit(cache=True)
 def _slab_pass(m, row0, size, q, dq, ddq, qd, dqd, ddqd, lo, up, tau, cmd, nhat, ntrue,
-               imin, imax, vmin, vmax, sums, counts, fit_true, fit_err, fit_rows):  # type: ignore[no-untyped-def]
+               imin, imax, vmin, vmax, sums, counts, fit_true, fit_err, fit_rows, sum_from):  # type: ignore[no-untyped-def]
     """Rows row0..row0+m-1 (arrays (m, n), row-major as read): per bucket (row // size) and series, the minimum and
-    maximum and their rows (NaN never wins a comparison); the sums of squares of e1, de1, dde1 over their finite
-    values; N and N_hat's sums over the rows where both are finite."""
+    maximum and their rows (NaN never wins a comparison); from row ``sum_from`` on (the steady state, RunData.after),
+    the sums of squares of e1, de1, dde1 over their finite values and N and N_hat's sums over the rows where both
+    are finite."""
     n = q.shape[1]
     ns = imin.shape[1]
     val = np.empty((ns, n))
@@ -116,6 +117,8 @@ def _slab_pass(m, row0, size, q, dq, ddq, qd, dqd, ddqd, lo, up, tau, cmd, nhat,
                     val[19, j] = math.copysign(math.inf, e1) * math.copysign(1.0, k_ab)
                 else:
                     val[19, j] = math.nan
+                if row < sum_from:
+                    continue
                 if math.isfinite(e1):
                     sums[0, j] += e1 * e1
                     counts[0, j] += 1
@@ -235,9 +238,13 @@ class _TailKeeper:
 
 
 def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = BUCKETS,
-                slab_rows: int = SLAB_ROWS) -> RunData:
+                slab_rows: int = SLAB_ROWS, window: tuple[float | None, float | None] = (None, None),
+                after: float = RMS_AFTER) -> RunData:
     """A long log as the figures' RunData, read in slabs: the rows of every drawn series' per-bucket extremes
     (``signals``, ``time``) and the whole-record statistics (``full``).
+
+    ``window``: only the rows in [start, end] are read (``tvblf plot --from/--to``); ``after``: the RMS notes and
+    N_hat's fit cover the rows from there on (RunData.after).
 
     ``tail_rows``: the rows of all the logs drawn together (the spike quantiles are taken over all of them, and the
     estimate figure's over N and N_hat together): the tails keep SPIKE_QUANTILE x 2 tail_rows + 2 values per joint.
@@ -247,9 +254,13 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
     from tvblf_cli.figures.panels import SPIKE_QUANTILE
     from tvblf_cli.logs import RunLog, read_log
 
+    from tvblf_cli.figures.select import TIME_TOL, window_rows
+
     log = read_log(path, datasets=("time",))  # the checks and the attributes; time is 8 bytes a row
-    time_all = log.time
+    row0, row_end = window_rows(log.time, *window)
+    time_all = log.time[row0:row_end]
     total = len(time_all)
+    sum_from = int(np.searchsorted(time_all, after - TIME_TOL, side="left"))
     k = int(math.ceil(SPIKE_QUANTILE * 2 * max(tail_rows or total, total))) + 2
     size = max(1, -(-total // buckets))
     nb = -(-total // size)
@@ -277,8 +288,9 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
             b = min(total, a + slab)
             m = b - a
             for name in raw:
-                fh[name].read_direct(raw[name], np.s_[a:b], np.s_[0:m])
-            _slab_pass(m, a, size, *(raw[name] for name in NEEDED), imin, imax, vmin, vmax, sums, counts, *fit)
+                fh[name].read_direct(raw[name], np.s_[row0 + a:row0 + b], np.s_[0:m])
+            _slab_pass(m, a, size, *(raw[name] for name in NEEDED), imin, imax, vmin, vmax, sums, counts, *fit,
+                       sum_from)
             for i, name in enumerate(optional):
                 _extremes_of(raw[name], m, a, size, N_SERIES + i, imin, imax, vmin, vmax)
             time_buf[:m] = time_all[a:b]
@@ -305,6 +317,7 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
     reduced = RunLog(log.path, log.attrs, {"time": time_all[idx], **{k: np.concatenate(v) for k, v in kept.items()}},
                      log.dataset_attrs)
     data = run_data(reduced)
+    data.after = after
     with np.errstate(invalid="ignore", divide="ignore"):
         rms = {name: np.sqrt(sums[i] / counts[i]) for i, name in enumerate(RMS_SERIES)}
         e1_sq, err_sq, true_sq, wrows = learn

@@ -59,17 +59,20 @@ def _reference_groups(runs: Sequence[RunData]) -> list[tuple[str, list[tuple[Run
     for members in groups:
         names = sorted({r.name for r, _ in members}, key=[r.name for r in runs].index)
         joints = sorted({j for _, j in members})
-        joint_text = _joint_span(joints, runs[0].n)
+        joint_text = _joint_span(joints, runs[0].n, runs[0].numbers or None)
         run_text = "" if len(runs) == 1 or len(names) == len({r.name for r in runs}) else ", ".join(names) + ": "
         labelled.append((run_text + joint_text, members))
     return labelled
 
 
-def _joint_span(joints: list[int], n: int) -> str:
-    if len(joints) == n and n > 1:
+def _joint_span(joints: list[int], n: int, numbers: tuple[int, ...] | None = None) -> str:
+    """'all joints (1–7)', 'joint 3', 'joints 2–4', 'joints 1, 2, 4': ``joints`` are indices into the runs' joints,
+    ``numbers`` their numbers in the arm (a --joints subset; None: all joints, numbered from 1)."""
+    if len(joints) == n and n > 1 and numbers is None:
         return f"all joints (1–{n})"
-    if len(joints) == 1:
-        return f"joint {joints[0] + 1}"
-    if joints == list(range(joints[0], joints[-1] + 1)):
-        return f"joints {joints[0] + 1}–{joints[-1] + 1}"
-    return "joints " + ", ".join(str(j + 1) for j in joints)
+    nums = [numbers[j] if numbers else j + 1 for j in joints]
+    if len(nums) == 1:
+        return f"joint {nums[0]}"
+    if nums == list(range(nums[0], nums[-1] + 1)):
+        return f"joints {nums[0]}–{nums[-1]}"
+    return "joints " + ", ".join(str(k) for k in nums)

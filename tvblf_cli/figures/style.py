@@ -83,6 +83,8 @@ class Style:
     title: bool = True
     max_points: int = 2500
     """Longest line drawn: longer series are reduced to per-bucket minima and maxima (chattering stays visible)."""
+    dpi: float = 100.0
+    """The resolution the figure is laid out at: the PNG's (tvblf plot --dpi), so that text is measured as drawn."""
 
     @property
     def width(self) -> float:
@@ -101,7 +103,7 @@ class _Canvas:
         from matplotlib.figure import Figure
 
         self.style = style
-        self.fig = Figure(figsize=(style.width, height), layout="constrained")
+        self.fig = Figure(figsize=(style.width, height), dpi=style.dpi, layout="constrained")
         FigureCanvasAgg(self.fig)
         self.fig.get_layout_engine().set(w_pad=2 / 72, h_pad=2 / 72, wspace=0.02, hspace=0.02)
 

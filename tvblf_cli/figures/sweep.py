@@ -104,7 +104,7 @@ def metric_label(metric: str, worst: bool = True) -> str:
 
     unit = _unit(metric)
     which = f", {summary_stat(metric)} over joints" if worst else ""
-    return f"{metric}{which}" + (f" [{unit}]" if unit and unit != "1" else "")
+    return f"{metric}{which}" + (f" [{unit}]" if unit else "")  # [1]: dimensionless, said as such
 
 
 def _ok(run: dict[str, Any]) -> bool:
@@ -399,7 +399,10 @@ def monte_carlo_figure(data: SweepData, metric: str) -> "Figure":
                       label=f"{label} (n={vals.size})")
         hist.legend(loc="best")
     hist.set_xlabel(metric_label(metric))
-    hist.set_ylabel("runs")
+    hist.set_ylabel("runs [count]")
+    from matplotlib.ticker import MaxNLocator
+
+    hist.yaxis.set_major_locator(MaxNLocator(integer=True))  # a number of runs is whole
     for ax, axis in zip(panels[1:], rand):
         for g, runs in enumerate(groups.values()):
             ax.plot([r["values"][axis["key"]] for r in runs], [worst_value(r, metric) for r in runs],

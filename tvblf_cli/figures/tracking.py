@@ -11,7 +11,7 @@ import numpy as np
 from tvblf_cli.figures.data import RunData, _pretty_joint
 from tvblf_cli.figures.panels import (
     _check_joints, _finish, _fmt_angle, _grid_height, _joint_grid, _joint_title, _line, _note, _per_joint, _rms_note,
-    _robust_limits, _scale_for, _whole_rms, minmax_decimate,
+    _robust_limits, _scale_for, _whole_rms, minmax_decimate, rms_window_text, steady,
 )
 from tvblf_cli.figures.style import LIMIT_COLOR, REF_COLOR, REF_DASH, RUN_COLORS, Style, _Canvas, _run_kw, _with_style
 
@@ -105,7 +105,7 @@ def plot_position_error(runs: list[RunData], style: Style) -> "Figure":
         lims = _robust_limits(shown)
         peak = max((float(np.nanmax(np.abs(s))) for s in shown if np.isfinite(s).any()), default=0.0)
         half_width = math.inf  # the narrowest the band ever gets around the reference (shown units)
-        margin = math.inf  # the closest θ ever gets to an edge (rad)
+        margins = []  # per run, the closest θ ever gets to an edge (rad)
         for i, (run, e) in enumerate(zip(runs, errors)):
             _line(ax, style, run.time, e[:, j] * scale, label=run.label if len(runs) > 1 else r"$\theta-\theta_d$",
                   **_run_kw(i, runs))
@@ -114,12 +114,11 @@ def plot_position_error(runs: list[RunData], style: Style) -> "Figure":
             with np.errstate(invalid="ignore"):
                 if np.isfinite(below).any() and np.isfinite(above).any():
                     half_width = min(half_width, float(np.nanmin(np.minimum(-below, above))))
-                q = run["state/q"][:, j]
-                gap = np.minimum(q - run["envelope/lower"][:, j], run["envelope/upper"][:, j] - q)
-                if np.isfinite(gap).any():
-                    margin = min(margin, float(np.nanmin(gap)))
+            margins.append(float(run_margins(run)[j]))
+        margin = min(margins)
         fits = math.isfinite(half_width) and half_width <= FIT_RATIO * max(peak, 1e-300)
-        rms = _rms_note(shown, unit, _whole_rms(runs, "e1", j, scale))
+        rms = _rms_note([e[steady(r), j] * scale for r, e in zip(runs, errors)], unit, _whole_rms(runs, "e1", j, scale))
+        m_all = _fmt_angles(margins)
         if fits and lims is not None:
             big = 1e6 * max(peak, 1.0)
             lo_edge, hi_edge = math.inf, -math.inf
@@ -139,28 +138,45 @@ def plot_position_error(runs: list[RunData], style: Style) -> "Figure":
             lo = min(lo, max(lo_edge, -reach) * 1.08)
             hi = max(hi, min(hi_edge, reach) * 1.08)
             ax.set_ylim(lo, hi)
-            note = [f"{rms} · min margin {_fmt_angle(margin)}", f"{rms} · margin {_fmt_angle(margin)}", rms]
+            note = [f"{rms} · min margin {m_all}", f"{rms} · margin {m_all}", rms]
         else:
             if lims is not None:
                 ax.set_ylim(*lims)
-            m = _fmt_angle(margin)
-            note = [f"{rms} · envelope off scale, margin ≥ {m}", f"{rms} · margin ≥ {m}", rms]
+            note = [f"{rms} · envelope off scale, margin ≥ {m_all}", f"{rms} · margin ≥ {m_all}", rms]
             if not math.isfinite(margin):
                 note = [rms]
         _joint_title(ax, runs[0].joint_names[j], note)
     _envelope_panel(grid.extra[0], runs, style)
-    _finish(fig, grid, runs, style, "Position error", rf"$\theta-\theta_d$ [{unit}]")
+    _finish(fig, grid, runs, style, "Position error", rf"$\theta-\theta_d$ [{unit}]", window=rms_window_text(runs))
     return fig
 
 
-def _envelope_panel(ax: "Axes", runs: Sequence[RunData], style: Style) -> None:
-    """θ, θd and the envelope [k_lower, k_upper] of the joint with the smallest margin in the first run."""
-    first = runs[0]
-    q = first["state/q"]
+def run_margins(run: RunData) -> np.ndarray:
+    """Per joint, the smallest distance of θ to the nearer edge over the rows shown (rad; < 0: outside; +inf for a
+    joint without a finite edge): analysis.metrics' ``min_margin``."""
+    q = run["state/q"]
     with np.errstate(invalid="ignore"):
-        margin = np.minimum(q - first["envelope/lower"], first["envelope/upper"] - q)
-        per_joint = np.nanmin(np.where(np.isfinite(margin), margin, np.inf), axis=0)
-    j = int(np.argmin(per_joint))
+        margin = np.minimum(q - run["envelope/lower"], run["envelope/upper"] - q)
+        return np.nanmin(np.where(np.isfinite(margin), margin, np.inf), axis=0) if len(q) else np.full(run.n, np.inf)
+
+
+def _fmt_angles(values: Sequence[float]) -> str:
+    """'2.35 rad', '4.19 | 3.1 mrad': one or several angles (legend order) in one unit."""
+    finite = [abs(v) for v in values if math.isfinite(v)]
+    if len(values) == 1 or not finite:
+        return " | ".join(_fmt_angle(v) for v in values)
+    milli = max(finite) < 0.1
+    parts = [(f"{v * 1e3:.3g}" if milli else f"{v:.3g}") if math.isfinite(v) else "n/a" for v in values]
+    return " | ".join(parts) + (" mrad" if milli else " rad")
+
+
+def _envelope_panel(ax: "Axes", runs: Sequence[RunData], style: Style) -> None:
+    """θ, θd and the envelope [k_lower, k_upper] of the joint where any run comes closest to an edge; the note gives
+    every run's smallest margin (legend order), naming its joint where that is another one."""
+    first = runs[0]
+    per_run = [run_margins(r) for r in runs]
+    closest = np.min(np.stack(per_run), axis=0)
+    j = int(np.argmin(closest))
     values = [first["reference/q"][:, j]] + [r["state/q"][:, j] for r in runs]
     values += [first["envelope/lower"][:, j], first["envelope/upper"][:, j]]
     lims = _robust_limits(values, pad=0.05)
@@ -185,7 +201,15 @@ def _envelope_panel(ax: "Axes", runs: Sequence[RunData], style: Style) -> None:
     if lims is not None:
         ax.set_ylim(*lims)
     ax.set_title(f"{_pretty_joint(first.joint_names[j])}: θ in the envelope", loc="left", fontweight="bold")
-    _note(ax, [f"smallest margin {_fmt_angle(float(per_joint[j]))}", f"margin {_fmt_angle(float(per_joint[j]))}"])
+    smallest = [float(np.min(m)) for m in per_run]
+    where = [int(np.argmin(m)) for m in per_run]
+    text = _fmt_angles(smallest)
+    variants = [f"smallest margin {text}", f"margin {text}", text]
+    if any(k != j for k in where):  # a run closest to an edge on another joint: say which, while there is room
+        named = " | ".join(_fmt_angle(v) + (f" ({_pretty_joint(first.joint_names[k])})" if k != j else "")
+                           for v, k in zip(smallest, where))
+        variants = [f"smallest margin {named}", f"margin {named}"] + variants
+    _note(ax, variants)
     ax.set_ylabel("θ [rad]")
 
 
