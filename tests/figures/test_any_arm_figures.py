@@ -37,6 +37,7 @@ def _run_arm(folder: Path, name: str, text: str | None, duration: float = 0.3, m
 def test_joint_grid_follows_the_arm(tmp_path, n):
     """One panel per joint, titled with the arm's joint names, for 1 and 12 joints (two columns, and one)."""
     from tvblf_cli.figures import FIGURES, Style, load_runs
+    from tvblf_cli.figures.panels import COLUMN_PANEL_IN
 
     log = _run_arm(tmp_path, f"chain{n}.xml", chain_mjcf(n))
     runs = load_runs([log])
@@ -45,7 +46,8 @@ def test_joint_grid_follows_the_arm(tmp_path, n):
         titles = [ax.get_title(loc="left") for ax in fig.axes]
         assert [f"j{i + 1}" for i in range(n)] == [t for t in titles if t in {f"j{i + 1}" for i in range(n)}]
         height = fig.get_size_inches()[1]
-        assert height > 0.9 * n / (2 if size == "double" else 1)  # the figure grows with the joints
+        per_joint = 0.9 / 2 if size == "double" else COLUMN_PANEL_IN  # a stacked panel: 0.6 in (fits a column)
+        assert height > per_joint * n  # the figure grows with the joints
 
 
 def test_render_a_urdf_arm_from_its_log_alone(tmp_path, monkeypatch, capsys):
