@@ -203,6 +203,7 @@ def test_figures_drawn_in_parallel_are_the_figures_drawn_one_by_one(logs, tmp_pa
         assert res.returncode == 0, res.stderr
         assert [Path(p).name for p in res.stdout.split()] == [f"{n}.png" for n in names]  # in the order asked
     for name in names:
-        np.testing.assert_array_equal(read_png(tmp_path / "1" / f"{name}.png"), read_png(tmp_path / "2" / f"{name}.png"))
+        np.testing.assert_array_equal(read_png(tmp_path / "1" / f"{name}.png"),
+                                      read_png(tmp_path / "2" / f"{name}.png"))
     res = cli("plot", logs["fig1"], "--jobs", "0", "-o", tmp_path / "bad")
     assert res.returncode == 2 and "--jobs" in res.stderr

@@ -1,43 +1,17 @@
-"""The file layer of ``tvblf plot``: the table of figures, reading logs, the output folder, atomic writes."""
+"""The file layer of ``tvblf plot``: reading logs, the output folder, writing every figure (figures.pool); the table
+of figures and the atomic write are in figures.catalog."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-import os
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Sequence
 
-from tvblf_cli.errors import LogFormatError, OutputError
-from tvblf_cli.figures.acceleration import plot_acceleration, plot_acceleration_error
-from tvblf_cli.figures.band import plot_band
+from tvblf_cli.errors import LogFormatError
+from tvblf_cli.figures.catalog import ARTICLE_FIGURES, FIGURES, save_figure
 from tvblf_cli.figures.data import NEEDED, OPTIONAL, RMS_AFTER, RunData, label_runs, run_data
-from tvblf_cli.figures.estimate import plot_estimate
-from tvblf_cli.figures.learning import plot_learning
-from tvblf_cli.figures.reference import plot_reference
-from tvblf_cli.figures.style import STYLE_RC, Style
-from tvblf_cli.figures.torque import plot_torque
-from tvblf_cli.figures.tracking import plot_position_error, plot_velocity_error
+from tvblf_cli.figures.style import Style
 
-if TYPE_CHECKING:  # pragma: no cover
-    from matplotlib.figure import Figure
-
-
-FIGURES: dict[str, Callable[..., "Figure"]] = {
-    "position_error": plot_position_error,
-    "velocity_error": plot_velocity_error,
-    "acceleration": plot_acceleration,
-    "acceleration_error": plot_acceleration_error,
-    "torque": plot_torque,
-    "estimate": plot_estimate,
-    "reference": plot_reference,
-    "band": plot_band,
-    "learning": plot_learning,
-}
-"""Figure name -> builder. Every builder takes (runs, style) and returns a Figure."""
-
-ARTICLE_FIGURES = ("position_error", "velocity_error", "acceleration", "acceleration_error", "torque", "estimate",
-                   "reference")
-"""The figures of the article (docs/figures.md): what `tvblf reproduce` draws for the article's own claims."""
+__all__ = ["ARTICLE_FIGURES", "FIGURES", "default_out_dir", "load_runs", "save_figure", "write_figures"]
 
 
 def load_runs(paths: Sequence[str | Path], labels: Sequence[str] | None = None, joints: str | None = None,
@@ -96,30 +70,6 @@ def default_out_dir(paths: Sequence[str | Path], runs: Sequence[RunData]) -> Pat
     if len(runs) > 1 and len(set(names)) == 1:
         stem = f"{names[0]}_x{len(runs)}"
     return first.parent / stem / "figures"
-
-
-def save_figure(fig: "Figure", path: Path, fmt: str, dpi: int) -> Path:
-    """Write ``fig`` atomically (temporary file renamed into place); PNG at ``dpi``, PDF/SVG as vectors."""
-    import matplotlib
-
-    from tvblf_cli.figures.panels import layout_once
-
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with matplotlib.rc_context(getattr(fig, "_tvblf_rc", STYLE_RC)):
-            if fmt == "png" and fig.get_layout_engine() is not None and fig.dpi != dpi:
-                fig.set_dpi(dpi)  # text is measured for the layout as it will be drawn
-            layout_once(fig)  # saved in several formats: laid out once, not at each save
-            metadata = {"Software": None} if fmt == "png" else None
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write figure ({exc.strerror or exc})") from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def write_figures(runs: Sequence[RunData], out_dir: Path, names: Sequence[str] | None = None,

@@ -52,7 +52,7 @@ def default_workers() -> int:
 
 def draw_one(job: FigureJob, run_sets: Sequence[Sequence["RunData"]] | None = None) -> list[Path]:
     """Draw one figure and write it in every format; returns the files."""
-    from tvblf_cli.figures.files import FIGURES, save_figure
+    from tvblf_cli.figures.catalog import FIGURES, save_figure
 
     runs = (run_sets if run_sets is not None else _SHARED)[job.runs]
     fig = FIGURES[job.name](runs, job.style)
