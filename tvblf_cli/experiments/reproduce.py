@@ -358,10 +358,10 @@ def _make_figures(rep: Reproduction, logs: dict[str, RunLog], progress: Callable
             keys.append(key)
         run_sets.append(data)
     if progress:
-        progress(f"figures: {len(figure_jobs)} of {len(run_sets)} sets")
+        progress(f"figures: {len(figure_jobs)} in {len(run_sets)} sets")
     drawn = draw_all(run_sets, figure_jobs, jobs, keep_going=True)
     failed: set[str] = set()
-    for key, job, paths in zip(keys, figure_jobs, drawn):
+    for key, paths in zip(keys, drawn):
         if isinstance(paths, Exception):
             if key not in failed:  # one line per set, as before: its first failing figure
                 rep.figure_errors.append(f"{key}: {type(paths).__name__}: {paths}")
