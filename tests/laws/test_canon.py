@@ -39,12 +39,12 @@ def test_tdc_by_hand():
     assert np.array_equal(step.law.w_bar, np.full(N, 2.0))  # defines estimate/n_true = tau - w_bar ddq
 
 
-def test_tdc_model_w_bar_is_the_mass_matrix_diagonal():
+def test_tdc_model_w_bar_is_each_joints_inertia_with_the_others_free():
     step = Stepper.of("tdc", w_bar="model", w_bar_scale=0.5)
     model = step.law.model.python
     M = np.zeros((N, N))
     kit.mass_matrix(model, np.zeros(N), M)
-    np.testing.assert_allclose(step.law.w_bar, 0.5 * np.diag(M), rtol=1e-14)
+    np.testing.assert_allclose(step.law.w_bar, 0.5 / np.diag(np.linalg.inv(M)), rtol=1e-12)
 
 
 def test_tdc_numpy_form_at_random_states():

@@ -42,6 +42,9 @@ GAINS = {
     # control period before the law reacts; at its edge the funnel gain is unbounded and the unlimited drives
     # overshoot (measured: diverges within 20 ms on planar2 at any gain). 1 rad/s holds.
     "funnel": {"gain": 10.0, "velocity_funnel": {"initial": 1.0, "final": 1.0, "rate": 0.0}},
+    "slotine_li": {"lam": 4.0, "kd": 2.0},   # kd as pd's: the regressor is built for every arm, slide joints too
+    "tdc": {},                               # W_bar from each arm's own M(0), the error dynamics of the article
+    "cbf": {},                               # computed torque under the filter, on each arm's own model
 }
 """Gains for arms of 0.05-1 kg m^2 (every generated arm gets 0.05 kg m^2 of armature): stable at 1 ms."""
 

@@ -14,10 +14,13 @@ acceleration is clean. ``ddq`` is the law's acceleration input (one control peri
 period. ``tau(t - L)`` is the torque the law commanded; a torque limit that clipped it is not seen.
 
 Stability: substituting, M ddq(t) = W_bar v + (M - W_bar) ddq(t - L) + (N(t) - N(t - L)); the acceleration error
-repeats with the factor (1 - W_bar/M) per period, so it needs 0 < W_bar < 2 M on every joint (the known TDC
-condition; the learning study found the same bound for a network fed the measured acceleration). The article's
-W_bar (100, 250, 80, ...) is 10-30 times the iiwa14's M and fails it; the default ``w_bar: model`` takes the
-diagonal of the controller's model's M at q = 0 (with ``model_error`` applied) times ``w_bar_scale``.
+repeats with the factor (I - M^-1 W_bar) per period, so it needs the spectral radius of I - M(q)^-1 W_bar below 1
+along the motion (the known TDC condition; for one joint 0 < W_bar < 2 M, the bound the learning study found for
+a network fed the measured acceleration). The article's W_bar (100, 250, 80, ...) is 10-30 times the iiwa14's M
+and fails it. The default ``w_bar: model`` takes each joint's effective inertia at q = 0 with the other joints
+free, W_bar_i = 1 / (M_hat(0)^-1)_ii (controller's model, ``model_error`` applied), times ``w_bar_scale``. Measured
+over 200 random poses in [-2, 2] rad: the largest radius is 0.65 on the iiwa14, 0.88 on planar2, 1.66 on the panda
+(stable near q = 0 only); the diagonal of M(0) instead gives 0.82, 7.6 and 9.6 (tdc diverges on planar2 in 10 ms).
 
 The estimate is logged as ``estimate/n_hat`` and ``w_bar`` defines ``estimate/n_true = tau - W_bar ddq``, so the
 N-fit metrics of the network laws apply unchanged. Defaults kp = 121, kd = 34 give the article's error dynamics
@@ -51,9 +54,9 @@ class TdcConfig(StrictModel):
                                   "of the article's law (k1 = 4, K2 = 30)")
     kd: NonNegJointVector = Field(default=34.0, description="Kd of the error dynamics (1/s); 34 = k1 + K2")
     w_bar: Union[Literal["model"], PosJointVector] = Field(
-        default="model", description="The constant diagonal W_bar (kg m^2): values per joint, or 'model' = the "
-        "diagonal of the controller's model's M(0) (model_error applied) times w_bar_scale. Stable for "
-        "0 < W_bar < 2 M")
+        default="model", description="The constant diagonal W_bar (kg m^2): values per joint, or 'model' = "
+        "1 / diag(M(0)^-1) of the controller's model (model_error applied) times w_bar_scale. Stable while "
+        "the spectral radius of I - M(q)^-1 W_bar is below 1")
     w_bar_scale: float = Field(default=1.0, gt=0.0, description="Factor on W_bar when w_bar is 'model'")
     model_error: mb.ModelErrorSpec = Field(default_factory=mb.ModelErrorSpec,
                                            description="The controller's model W_bar: model is read from")
@@ -65,14 +68,14 @@ DQ_GAIN_ROW = 1
 
 
 def w_bar_of(params: TdcConfig, n: int, model) -> np.ndarray:  # type: ignore[no-untyped-def]
-    """W_bar per joint: the given values, or the diagonal of the controller's model's mass matrix at q = 0."""
+    """W_bar per joint: the given values, or 1 / diag(M_hat(0)^-1), each joint's inertia with the others free."""
     if params.w_bar != "model":
         return joint_array(params.w_bar, n)
     from tvblf_cli.laws import kit
 
     M = np.zeros((n, n))
     kit.mass_matrix(model, np.zeros(n), M)
-    return np.diag(M).copy() * params.w_bar_scale
+    return 1.0 / np.diag(np.linalg.inv(M)) * params.w_bar_scale
 
 
 def prepare(params: TdcConfig, n: int, model) -> dict[str, object]:  # type: ignore[no-untyped-def]
