@@ -242,3 +242,22 @@ def test_the_studys_method_files_are_the_laws_defaults(kind):
 
     run = PAPER.parent / "constrained" / "runs" / f"bind_{kind}.yaml"
     assert load_scenario(run).scenario.controller == registry.config_model(kind)()
+
+
+def test_constraint_metrics_cover_the_whole_log_by_default():
+    """Issue 29: a "never leaves the envelope" claim judged from t = 1 s missed start-up violations. The synthetic
+    log is outside its envelope for t < 1 s only; the default window sees it, a window from 1 s does not, and the
+    tracking metrics keep their 1 s default."""
+    from tests.analysis.test_metrics import _synthetic_log
+    from tvblf_cli.experiments.reproduce import _metric_lookup
+
+    metric_of = _metric_lookup({"run": _synthetic_log()})
+    kept = {"kind": "threshold", "run": "run", "metric": "min_margin", "op": ">", "value": 0.0}
+    assert evaluate(_claim(kept), metric_of).verdict == "not_reproduced"
+    assert evaluate(_claim({**kept, "window": {"end": 3.0}}), metric_of).verdict == "not_reproduced"
+    assert evaluate(_claim({**kept, "window": {"start": 1.0}}), metric_of).verdict == "reproduced"
+    never = {"kind": "threshold", "run": "run", "metric": "violations", "op": "<=", "value": 0.0}
+    assert evaluate(_claim(never), metric_of).verdict == "not_reproduced"
+    tracking = _claim({"kind": "threshold", "run": "run", "metric": "max_e1", "op": "<", "value": 0.02})
+    assert tracking.criteria[0].window.start == 1.0 and evaluate(tracking, metric_of).verdict == "reproduced"
+    assert _claim(kept).criteria[0].window.start == 0.0

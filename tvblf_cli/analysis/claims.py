@@ -13,7 +13,8 @@ Criteria (all metrics are per joint, from :func:`tvblf_cli.analysis.metrics.all_
 
 A window is in seconds (``start``, ``end``) or in fractions of the run's duration (``start_fraction``,
 ``end_fraction``: ``{start_fraction: 0.5}`` is the second half of the run, whatever its length, so a claim means
-the same in a ``--quick`` run).
+the same in a ``--quick`` run). Its default start is 1 s (after the start-up transient) for every metric but the
+constraint ones (``min_margin``, ``violations``, ...), which cover the whole log from t = 0 unless a start is given.
 
 ``joints`` selects joints (1-based) or ``all``; ``require`` says whether every selected joint must satisfy the
 criterion (``all``), at least one (``any``), or the criterion applies to the ``max``/``mean`` over the joints.
@@ -94,6 +95,24 @@ class _CriterionBase(StrictModel):
         default="all", description="1-based joint numbers of the run's arm, or all (checked against the arm when "
         "the claim is judged)")
     require: Literal["all", "any", "max", "mean"] = "all"
+
+    @model_validator(mode="before")
+    @classmethod
+    def _constraint_metrics_from_the_start(cls, data: Any) -> Any:
+        """A constraint metric (margins, violations, band use) covers the whole log unless the window's start is
+        given, as in docs/metrics.md and the report's summary: "never leaves the envelope" must see the start-up.
+        The other metrics start at 1 s by default (after the start-up transient)."""
+        if not isinstance(data, dict):
+            return data
+        info = METRICS.get(data.get("metric", ""))
+        if info is None or info.group != "constraint":
+            return data
+        w = data.get("window")
+        if w is None:
+            return {**data, "window": {"start": 0.0}}
+        if isinstance(w, dict) and "start" not in w and "start_fraction" not in w:
+            return {**data, "window": {**w, "start": 0.0}}
+        return data
 
 
 class Threshold(_CriterionBase):
