@@ -12,6 +12,7 @@ import sys
 import typer
 
 from tvblf_cli.commands import compare as _compare
+from tvblf_cli.commands import export as _export
 from tvblf_cli.commands import model as _model
 from tvblf_cli.commands import plot as _plot
 from tvblf_cli.commands import render as _render
@@ -65,6 +66,7 @@ app.command("bench")(_bench.bench)
 app.command("sweep")(_sweep.sweep)
 app.command("tune")(_tune.tune)
 app.command("compare")(_compare.compare)
+app.command("export")(_export.export)
 app.command("plot")(_plot.plot)
 app.command("render")(_render.render)
 app.command("reproduce")(_reproduce.reproduce)
