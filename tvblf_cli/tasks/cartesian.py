@@ -1,0 +1,320 @@
+"""Cartesian references: a path of the flange in the world frame, turned into a joint reference before the run.
+
+``trajectory: {kind: cartesian, path: {...}}`` describes where the flange (the arm's ``flange`` site) should be at
+each time; :mod:`tvblf_cli.tasks.ik` converts it once, before the run, into a piecewise-polynomial joint reference
+(:mod:`tvblf_cli.tasks.ppoly`) that the loop evaluates like any other. This module holds the schema and the path's
+analytic samples: position x(t), velocity and acceleration, orientation R(t), angular velocity w(t) and its
+derivative, all in the world frame.
+
+Paths:
+
+* ``line``: from ``start`` to ``end`` in ``duration`` seconds, rest to rest (quintic time scaling
+  s = 10 u^3 - 15 u^4 + 6 u^5 of u = t / duration: velocity and acceleration zero at both ends), then held.
+* ``circle``: centre, radius, plane normal, period; at constant speed from ``phase`` (the angle from the plane's
+  first axis, see :func:`plane_axes`), or reaching that speed over ``ramp`` seconds from rest.
+* ``waypoints``: positions with ``times`` (first 0), rest-to-rest straight segments with the quintic time scaling
+  (``motion: rest``, the default), or an interpolating quintic spline through them (``motion: through``; velocity
+  zero at the first and last point); optional ``orientations`` per point (quaternion w, x, y, z or roll-pitch-yaw),
+  interpolated along each rest-to-rest segment on the geodesic (slerp) with the same time scaling.
+
+``orientation``: ``fixed`` (the default on arms with six joints or more: the flange keeps the orientation it has at
+the IK posture), ``free`` (position only; the default on arms with fewer joints, which cannot hold an orientation
+while they move), or a fixed ``{quat: [w, x, y, z]}`` / ``{rpy: [r, p, y]}``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Literal, Optional, Union
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from tvblf_cli.scenario.types import JointVector, StrictModel
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class LinePath(StrictModel):
+    """A straight line, rest to rest."""
+
+    kind: Literal["line"] = "line"
+    start: Vec3 = Field(description="Start point (m, world frame)")
+    end: Vec3 = Field(description="End point (m, world frame)")
+    duration: float = Field(gt=0, description="Time from start to end (s); the flange rests at the end after it")
+
+
+class CirclePath(StrictModel):
+    """A circle at constant speed (after an optional ramp from rest)."""
+
+    kind: Literal["circle"] = "circle"
+    center: Vec3 = Field(description="Centre (m, world frame)")
+    radius: float = Field(gt=0, description="Radius (m)")
+    normal: Vec3 = Field(default=[0.0, 0.0, 1.0], description="Normal of the circle's plane (any length > 0); the "
+                         "flange turns counter-clockwise about it")
+    period: float = Field(gt=0, description="Time of one turn at full speed (s)")
+    phase: float = Field(default=0.0, description="Start angle (rad) from the plane's first axis (the world x axis "
+                         "projected onto the plane; the world y axis when the normal is along x)")
+    ramp: float = Field(default=0.0, ge=0, description="Time (s) over which the speed rises smoothly from rest to "
+                        "full speed (0: full speed from t = 0, and the arm starts moving)")
+
+    @model_validator(mode="after")
+    def _normal_not_zero(self) -> "CirclePath":
+        if float(np.linalg.norm(self.normal)) < 1e-9:
+            raise ValueError("normal must be a non-zero vector")
+        return self
+
+
+Orientation4 = Annotated[list[float], Field(min_length=3, max_length=4)]
+
+
+class WaypointsPath(StrictModel):
+    """Positions (and optionally orientations) at given times."""
+
+    kind: Literal["waypoints"] = "waypoints"
+    points: list[Vec3] = Field(min_length=2, description="Flange positions (m, world frame)")
+    times: list[float] = Field(description="Time of each point (s), from 0, strictly increasing")
+    motion: Literal["rest", "through"] = Field(
+        default="rest", description="rest: straight segments, at rest at every point; through: an interpolating "
+        "spline through the points (at rest at the first and last only)")
+    orientations: Optional[list[Orientation4]] = Field(
+        default=None, description="Flange orientation at each point: a quaternion [w, x, y, z] or roll-pitch-yaw "
+        "[r, p, y] (rad, world frame); slerped along each segment (motion: rest only)")
+
+    @model_validator(mode="after")
+    def _shapes(self) -> "WaypointsPath":
+        if len(self.times) != len(self.points):
+            raise ValueError(f"times has {len(self.times)} values for {len(self.points)} points; give one per point")
+        if self.times[0] != 0.0:
+            raise ValueError(f"times[0] is {self.times[0]:g}; the first point is at t = 0")
+        for i in range(1, len(self.times)):
+            if not self.times[i] > self.times[i - 1]:
+                raise ValueError(f"times must strictly increase; times[{i}] = {self.times[i]:g} s is not after "
+                                 f"times[{i - 1}] = {self.times[i - 1]:g} s")
+        if self.orientations is not None:
+            if len(self.orientations) != len(self.points):
+                raise ValueError(f"orientations has {len(self.orientations)} entries for {len(self.points)} "
+                                 "points; give one per point")
+            if self.motion != "rest":
+                raise ValueError("orientations need motion: rest (orientation is slerped along rest-to-rest segments)")
+            for i, o in enumerate(self.orientations):
+                if len(o) == 4 and float(np.linalg.norm(o)) < 1e-9:
+                    raise ValueError(f"orientations[{i}] is a zero quaternion")
+        return self
+
+
+PathSpec = Annotated[Union[LinePath, CirclePath, WaypointsPath], Field(discriminator="kind")]
+
+
+class QuatOrientation(StrictModel):
+    quat: Annotated[list[float], Field(min_length=4, max_length=4)] = Field(
+        description="Flange orientation as a unit quaternion [w, x, y, z] (world frame; normalised)")
+
+    @model_validator(mode="after")
+    def _not_zero(self) -> "QuatOrientation":
+        if float(np.linalg.norm(self.quat)) < 1e-9:
+            raise ValueError("quat must be a non-zero quaternion")
+        return self
+
+
+class RpyOrientation(StrictModel):
+    rpy: Vec3 = Field(description="Flange orientation as roll, pitch, yaw (rad) about the world x, y, z axes")
+
+
+class CartesianSpec(StrictModel):
+    """A flange path in the world frame, converted to a joint reference by inverse kinematics before the run."""
+
+    kind: Literal["cartesian"] = "cartesian"
+    path: PathSpec
+    orientation: Union[Literal["fixed", "free"], QuatOrientation, RpyOrientation, None] = Field(
+        default=None, description="fixed: the flange keeps its orientation at the posture; free: position only; or "
+        "a given {quat} / {rpy}. Default: fixed on arms with 6 joints or more, free on smaller ones. Ignored "
+        "(the waypoints' own) when the path has orientations")
+    posture: Optional[JointVector] = Field(
+        default=None, description="Joint positions (rad) the inverse kinematics starts from and whose neighbourhood "
+        "the arm's redundancy is resolved towards; default robot.initial.q, else the middle of each joint's range "
+        "(0 where a joint has none)")
+    posture_gain: float = Field(
+        default=1.0, ge=0, description="Rate (1/s) at which the null-space motion pulls the joints towards the "
+        "posture (redundant arms; 0: least joint velocity only)")
+    singular_tolerance: float = Field(
+        default=1e-3, gt=0, description="Smallest singular value of the flange Jacobian (m or rad per rad) "
+        "accepted along the path; below it the pose is called singular and the path refused")
+
+
+@dataclass(frozen=True)
+class PathSamples:
+    """The path at times t (K,): position, velocity, acceleration (K, 3); orientation (K, 3, 3) or None (free);
+    angular velocity and acceleration (K, 3) (world frame)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    dx: np.ndarray
+    ddx: np.ndarray
+    R: np.ndarray | None
+    w: np.ndarray | None
+    dw: np.ndarray | None
+
+
+def _scaling(u: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quintic rest-to-rest time scaling s(u), ds/dt, d2s/dt2 for u = t / T clipped to [0, 1]."""
+    inside = (u > 0.0) & (u < 1.0)
+    uc = np.clip(u, 0.0, 1.0)
+    s = uc ** 3 * (10.0 - 15.0 * uc + 6.0 * uc ** 2)
+    ds = np.where(inside, 30.0 * uc ** 2 * (1.0 - uc) ** 2 / T, 0.0)
+    dds = np.where(inside, 60.0 * uc * (1.0 - uc) * (1.0 - 2.0 * uc) / T ** 2, 0.0)
+    return s, ds, dds
+
+
+def plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Orthonormal (a, b, n) of a circle's plane: a = the world x axis projected onto the plane (y when the
+    normal is along x), b = n x a."""
+    n = np.asarray(normal, dtype=np.float64)
+    n = n / np.linalg.norm(n)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    a = ref - n * (n @ ref)
+    a /= np.linalg.norm(a)
+    return a, np.cross(n, a), n
+
+
+def _circle(p: CirclePath, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    a, b, _ = plane_axes(np.array(p.normal))
+    w = 2.0 * np.pi / p.period
+    if p.ramp > 0.0:
+        # angular speed rises as w * s(t / ramp): the angle is w times the integral of s
+        u = np.clip(t / p.ramp, 0.0, 1.0)
+        s, ds, _ = _scaling(t / p.ramp, p.ramp)
+        integral = p.ramp * (2.5 * u ** 4 - 3.0 * u ** 5 + u ** 6)
+        theta = p.phase + w * np.where(t < p.ramp, integral, p.ramp * 0.5 + (t - p.ramp))
+        dtheta = w * s
+        ddtheta = w * ds
+    else:
+        theta = p.phase + w * t
+        dtheta = np.full_like(t, w)
+        ddtheta = np.zeros_like(t)
+    c, sn = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    r = p.radius
+    x = np.asarray(p.center) + r * (c * a + sn * b)
+    tangent = r * (-sn * a + c * b)
+    normal_dir = -r * (c * a + sn * b)
+    dx = tangent * dtheta[:, None]
+    ddx = normal_dir * (dtheta ** 2)[:, None] + tangent * ddtheta[:, None]
+    return x, dx, ddx
+
+
+def _line(p: LinePath, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    s, ds, dds = _scaling(t / p.duration, p.duration)
+    a, d = np.asarray(p.start, dtype=np.float64), np.asarray(p.end, dtype=np.float64) - np.asarray(p.start)
+    return a + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
+
+
+def _segments(times: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per sample: its segment j, and the time scaling s, ds, dds within it (rest at either end)."""
+    j = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    T = times[j + 1] - times[j]
+    s, ds, dds = _scaling((t - times[j]) / T, 1.0)
+    return j, s, ds / T, dds / T ** 2
+
+
+def _waypoints(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    P = np.asarray(p.points, dtype=np.float64)
+    times = np.asarray(p.times, dtype=np.float64)
+    if p.motion == "through":
+        from scipy.interpolate import make_interp_spline
+
+        k = 5 if len(times) >= 6 else 3 if len(times) >= 4 else 1
+        if k == 1:
+            return _waypoints(p.model_copy(update={"motion": "rest"}), t)
+        # clamped ends (zero velocity and, for the quintic, zero acceleration): the flange starts and ends at rest
+        bc = [(1, np.zeros(3))] if k == 3 else [(1, np.zeros(3)), (2, np.zeros(3))]
+        spl = make_interp_spline(times, P, k=k, bc_type=(bc, bc))
+        tc = np.clip(t, times[0], times[-1])
+        moving = ((t >= times[0]) & (t <= times[-1]))[:, None]
+        return spl(tc), np.where(moving, spl(tc, 1), 0.0), np.where(moving, spl(tc, 2), 0.0)
+    j, s, ds, dds = _segments(times, t)
+    d = P[j + 1] - P[j]
+    return P[j] + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
+
+
+def rotation(o: list[float]) -> np.ndarray:
+    """A quaternion [w, x, y, z] (normalised) or roll-pitch-yaw [r, p, y] as a rotation matrix."""
+    v = np.asarray(o, dtype=np.float64)
+    if v.shape == (4,):
+        w, x, y, z = v / np.linalg.norm(v)
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    r, p, y = v
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def _log3(R: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.asarray(pin.log3(R))
+
+
+def _exp3(v: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.asarray(pin.exp3(v))
+
+
+def _slerped(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """R(t) = R_j Exp(s phi_j), phi_j = Log(R_j^T R_{j+1}); w = R_j phi_j ds/dt, dw = R_j phi_j d2s/dt2."""
+    Rs = [rotation(o) for o in p.orientations or []]
+    phis = [_log3(Rs[j].T @ Rs[j + 1]) for j in range(len(Rs) - 1)]
+    times = np.asarray(p.times, dtype=np.float64)
+    j, s, ds, dds = _segments(times, t)
+    R = np.empty((len(t), 3, 3))
+    w = np.empty((len(t), 3))
+    dw = np.empty((len(t), 3))
+    for k in range(len(t)):
+        Rj, phi = Rs[j[k]], phis[j[k]]
+        R[k] = Rj @ _exp3(s[k] * phi)
+        axis = Rj @ phi
+        w[k] = axis * ds[k]
+        dw[k] = axis * dds[k]
+    return R, w, dw
+
+
+def holds_orientation(spec: CartesianSpec, n_joints: int) -> bool:
+    """True when the IK must hold an orientation (not ``free``)."""
+    if isinstance(spec.path, WaypointsPath) and spec.path.orientations is not None:
+        return True
+    if spec.orientation is None:
+        return n_joints >= 6
+    return spec.orientation != "free"
+
+
+def sample_path(spec: CartesianSpec, t: np.ndarray, R_posture: np.ndarray | None, n_joints: int) -> PathSamples:
+    """The path at times ``t``. ``R_posture``: the flange orientation at the posture (for ``orientation: fixed``)."""
+    t = np.asarray(t, dtype=np.float64)
+    p = spec.path
+    if isinstance(p, LinePath):
+        x, dx, ddx = _line(p, t)
+    elif isinstance(p, CirclePath):
+        x, dx, ddx = _circle(p, t)
+    else:
+        x, dx, ddx = _waypoints(p, t)
+    if not holds_orientation(spec, n_joints):
+        return PathSamples(t, x, dx, ddx, None, None, None)
+    if isinstance(p, WaypointsPath) and p.orientations is not None:
+        R, w, dw = _slerped(p, t)
+        return PathSamples(t, x, dx, ddx, R, w, dw)
+    o = spec.orientation
+    if isinstance(o, QuatOrientation):
+        R0 = rotation(o.quat)
+    elif isinstance(o, RpyOrientation):
+        R0 = rotation(o.rpy)
+    else:
+        if R_posture is None:
+            raise ValueError("orientation: fixed needs the posture's orientation")
+        R0 = R_posture
+    R = np.broadcast_to(R0, (len(t), 3, 3)).copy()
+    zero = np.zeros((len(t), 3))
+    return PathSamples(t, x, dx, ddx, R, zero, zero.copy())

@@ -1,0 +1,314 @@
+"""Inverse kinematics of a Cartesian path, once before the run: knots of a joint reference (times, q, dq, ddq).
+
+The path (:mod:`tvblf_cli.tasks.cartesian`) is solved at every control instant t_k on Pinocchio's model of the arm
+(the same file as the plant; the flange frame from :mod:`tvblf_cli.robots.flange`):
+
+* **position**: warm-started Newton steps dq = J^+ e on the task error e = [x_d - x; log(R_d R^T)] (position rows
+  only when the orientation is free) until |e| < :data:`TOL` (1e-11 m / rad), from a second-order prediction out
+  of the previous instant (the first instant: damped Newton from the posture);
+* **redundancy** (the stated rule): least joint velocity plus a posture task in the Jacobian's null space,
+  dq_d = J^+ xdot_d + N k (q_posture - q), N = I - J^+ J, k = ``posture_gain`` (1/s): the joints move as little as
+  the path allows and drift back towards the posture where the path leaves them free;
+* **acceleration**: its row-space part exactly, J^+ (xddot_d - Jdot dq_d) (the only one with J ddq = xddot - Jdot
+  dq), and its null-space part N d(dq_d)/dt from a central difference of the null-space velocities of neighbouring
+  instants (the posture term varies smoothly; its derivative needs no more than second order).
+
+The Newton corrections lie in J's row space, so the null-space component of q follows the prediction, i.e. the
+integral of dq_d: q, dq and ddq at the knots are those of one smooth motion, and the quintic-Hermite reference
+built from them (tasks/ppoly.py) is C2, equals the knots at every control instant and has FK within TOL of the path
+there. A point the arm cannot reach (Newton does not close the error), a singular pose (a singular value of the
+task Jacobian below ``singular_tolerance``) or a joint leaving its range is refused with one line naming the time
+(and the waypoint) and the distance left.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from numba import njit
+
+from tvblf_cli.errors import ScenarioError
+from tvblf_cli.tasks.cartesian import CartesianSpec, WaypointsPath, holds_orientation, sample_path
+
+TOL = 1e-11
+"""Task error (m, rad) at which Newton stops at each instant (the requirement is 1e-6)."""
+FIRST_ITERATIONS = 200
+"""Damped Newton steps allowed to reach the path's first point from the posture."""
+ITERATIONS = 30
+"""Newton steps allowed per later instant (one or two are the rule)."""
+STRUCTURAL = 1e-9
+"""Singular values below this fraction of the largest at every pose are directions the arm can never move the
+flange in (a planar arm's plane normal): not a singular pose, but the path must have no motion along them."""
+
+
+@dataclass(frozen=True)
+class IKResult:
+    times: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    seconds: float
+    """Wall time of the conversion."""
+    max_position_error: float
+    max_orientation_error: float
+    min_singular_value: float
+
+
+class _Flange:
+    """Pinocchio's model of the arm with the flange frame, evaluated in tvblf's joint coordinates."""
+
+    def __init__(self, robot: Any, arm: Any) -> None:
+        import pinocchio as pin
+
+        from tvblf_cli.robots.flange import add_flange_frame
+        from tvblf_cli.robots.model import build_mujoco, build_pinocchio, pinocchio_indices
+
+        self.pin = pin
+        self.arm = arm
+        pm, _ = build_pinocchio(robot, arm)
+        plant, _ = build_mujoco(robot, arm=arm)
+        self.fid = add_flange_frame(pm, plant)
+        self.model, self.data = pm, pm.createData()
+        self.cols = pinocchio_indices(pm, arm)
+        self.n = arm.n
+        self.LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        self.x0 = pin.neutral(pm)
+        self.qidx = np.array([pm.joints[pm.getJointId(nm)].idx_q for nm in arm.joints])
+        self.nq2 = np.array([pm.joints[pm.getJointId(nm)].nq == 2 for nm in arm.joints])
+        self.v = np.zeros(pm.nv)
+
+    def config(self, q: np.ndarray) -> np.ndarray:
+        x = self.x0.copy()
+        if not self.nq2.any():
+            x[self.qidx] = q
+            return x
+        for i in range(self.n):
+            if self.nq2[i]:
+                x[self.qidx[i]:self.qidx[i] + 2] = (np.cos(q[i]), np.sin(q[i]))
+            else:
+                x[self.qidx[i]] = q[i]
+        return x
+
+    def pose_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position (3,), rotation (3, 3), J (6, n)) of the flange at q (world-aligned, as kit's)."""
+        x = self.config(q)
+        J = self.pin.computeFrameJacobian(self.model, self.data, x, self.fid, self.LWA)[:, self.cols]
+        self.pin.updateFramePlacement(self.model, self.data, self.fid)
+        M = self.data.oMf[self.fid]
+        return M.translation.copy(), M.rotation.copy(), J
+
+    def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self.pin.forwardKinematics(self.model, self.data, self.config(q))
+        M = self.pin.updateFramePlacement(self.model, self.data, self.fid)
+        return M.translation.copy(), M.rotation.copy()
+
+    def jdot_qdot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        v = self.v
+        v[self.cols] = dq
+        self.pin.forwardKinematics(self.model, self.data, self.config(q), v, np.zeros_like(v))
+        return np.asarray(self.pin.getFrameClassicalAcceleration(self.model, self.data, self.fid, self.LWA).vector)
+
+
+def _error(pos: np.ndarray, R: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | None, pin: Any) -> np.ndarray:
+    if R_d is None:
+        return x_d - pos
+    return np.concatenate([x_d - pos, np.asarray(pin.log3(R_d @ R.T))])
+
+
+@njit(cache=True)
+def _pinv(J, rank):  # type: ignore[no-untyped-def]
+    """(J^+ over the first ``rank`` singular directions, singular values). Compiled: numpy's Python-level SVD
+    costs ten times LAPACK's on a 6 x 7 matrix, and IK calls this at every instant."""
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    r = 0
+    while r < rank and r < s.shape[0] and s[r] > 0.0:
+        r += 1
+    out = np.zeros((J.shape[1], J.shape[0]))
+    for i in range(J.shape[1]):
+        for j in range(J.shape[0]):
+            acc = 0.0
+            for a in range(r):
+                acc += Vt[a, i] * U[j, a] / s[a]
+            out[i, j] = acc
+    return out, s
+
+
+@njit(cache=True)
+def _rates(J, pinv, xdot, posture_pull):  # type: ignore[no-untyped-def]
+    """(dq, N) at an instant: dq = J^+ xdot + N pull, N = I - J^+ J."""
+    n = J.shape[1]
+    N = np.eye(n) - pinv @ J
+    return pinv @ xdot + N @ posture_pull, N
+
+
+def structural_rank(flange: _Flange, rows: slice, posture: np.ndarray) -> int:
+    """The largest rank of the task Jacobian at a few poses around the posture (see :data:`STRUCTURAL`)."""
+    rng = np.random.default_rng(0)
+    best = 0
+    for k in range(6):
+        q = posture + (rng.uniform(-0.5, 0.5, flange.n) if k else 0.0)
+        s = np.linalg.svd(flange.pose_jacobian(q)[2][rows], compute_uv=False)
+        best = max(best, int(np.sum(s > STRUCTURAL * s[0])))
+    return best
+
+
+def _where(spec: CartesianSpec, t: float) -> str:
+    """How a message names time t: 'at t = 1.2 s', with the waypoint (or the segment between two) if any."""
+    p = spec.path
+    here = f"t = {t:.6g} s"
+    if isinstance(p, WaypointsPath):
+        times = np.asarray(p.times)
+        hit = np.flatnonzero(np.isclose(times, t, rtol=0, atol=1e-9))
+        if hit.size:
+            return f"waypoint {int(hit[0])} ({here})"
+        j = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2))
+        if t > times[-1]:
+            return f"the last waypoint ({here})"
+        return f"between waypoints {j} and {j + 1} ({here})"
+    return here
+
+
+def _newton(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | None, rows: slice, rank: int,
+            iterations: int, damped: bool) -> tuple[np.ndarray, ...]:
+    """Newton (or damped, Levenberg-Marquardt-like, from far away) steps to the pose; returns (q, error, J, pinv,
+    singular values, converged) with J, pinv and the singular values at the final q."""
+    pin = flange.pin
+    lam = 1e-2
+    pos, R, J = flange.pose_jacobian(q)
+    e = _error(pos, R, x_d, R_d, pin)
+    norm = float(np.linalg.norm(e))
+    for _ in range(iterations):
+        if norm < TOL:
+            break
+        Jt = J[rows]
+        if damped:
+            step = Jt.T @ np.linalg.solve(Jt @ Jt.T + lam * lam * np.eye(Jt.shape[0]), e)
+            big = float(np.abs(step).max())
+            if big > 0.3:  # far from the path: keep each step inside the region where the linearisation holds
+                step *= 0.3 / big
+        else:
+            step = _pinv(np.ascontiguousarray(Jt), rank)[0] @ e
+        q_new = q + step
+        pos, R, J_new = flange.pose_jacobian(q_new)
+        e_new = _error(pos, R, x_d, R_d, pin)
+        norm_new = float(np.linalg.norm(e_new))
+        if damped and norm_new > norm:
+            lam *= 4.0
+            continue
+        if damped:
+            lam = max(lam / 4.0, 1e-8)
+            if norm_new < 1e-4:
+                damped = False  # close: plain Newton converges quadratically from here
+        q, e, J, norm = q_new, e_new, J_new, norm_new
+    pinv, sv = _pinv(np.ascontiguousarray(J[rows]), rank)
+    return q, e, J, pinv, sv, norm < TOL
+
+
+def _chord(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | None, rows: slice, rank: int,
+           pinv_prev: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The usual instant: one Newton step with the previous instant's J^+ (the prediction is ~1e-9 off, and J moved
+    by O(dt), so one step lands far inside TOL), then J and J^+ at the result. Not converged: Newton takes over."""
+    pos, R = flange.pose(q)
+    e = _error(pos, R, x_d, R_d, flange.pin)
+    if float(np.linalg.norm(e)) >= TOL:
+        q = q + pinv_prev @ e
+    pos, R, J = flange.pose_jacobian(q)
+    e = _error(pos, R, x_d, R_d, flange.pin)
+    pinv, sv = _pinv(np.ascontiguousarray(J[rows]), rank)
+    return q, e, J, pinv, sv, float(np.linalg.norm(e)) < TOL
+
+
+def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture: np.ndarray,
+          where: str = "trajectory") -> IKResult:
+    """Knots of the joint reference at ``times`` (the control instants, from 0). Raises ScenarioError (one line,
+    naming ``where``, the time or waypoint and the distance left) on an unreachable point, a singular pose or a
+    joint range left."""
+    started = _time.perf_counter()
+    flange = _Flange(robot, arm)
+    pin = flange.pin
+    n = arm.n
+    posture = np.asarray(posture, dtype=np.float64)
+    _, R_posture = flange.pose(posture)
+    orient = holds_orientation(spec, n)
+    path = sample_path(spec, times, R_posture, n)
+    rows = slice(0, 6) if orient else slice(0, 3)
+    m = 6 if orient else 3
+    rank = structural_rank(flange, rows, posture)
+    if orient and rank < 6:
+        raise ScenarioError(f"{where}.orientation: {arm.label} can turn its flange in only {rank} independent "
+                            "directions, too few to hold an orientation along a path; use orientation: free "
+                            "(position only)")
+    K = len(times)
+    Q, DQ, DDQ_ROW = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
+    NULL = np.empty((K, n, n))
+    k_post = spec.posture_gain
+    max_pos = max_rot = 0.0
+    min_sv = np.inf
+    XDOT = np.ascontiguousarray(np.hstack([path.dx, path.w]) if orient else path.dx)
+    XDDOT = np.ascontiguousarray(np.hstack([path.ddx, path.dw]) if orient else path.ddx)
+    q = posture.copy()
+    h = float(times[1] - times[0]) if K > 1 else 1.0
+    for k in range(K):
+        x_d = path.x[k]
+        R_d = path.R[k] if path.R is not None else None
+        if k == 0:
+            q, e, J, pinv, s, ok = _newton(flange, q, x_d, R_d, rows, rank, FIRST_ITERATIONS, damped=True)
+        else:
+            # second order prediction with the latest null-space acceleration estimate (so that the null-space
+            # part of q, which Newton leaves alone, is the integral of dq_d)
+            acc = DDQ_ROW[k - 1] + (NULL[k - 1] @ (DQ[k - 1] - DQ[k - 2]) / h if k >= 2 else 0.0)
+            q_pred = Q[k - 1] + h * DQ[k - 1] + 0.5 * h * h * acc
+            q, e, J, pinv, s, ok = _chord(flange, q_pred, x_d, R_d, rows, rank, pinv)
+            if not ok:
+                q, e, J, pinv, s, ok = _newton(flange, q, x_d, R_d, rows, rank, ITERATIONS, damped=False)
+            if not ok:  # a sharp turn of the path: retry damped from the previous instant
+                q, e, J, pinv, s, ok = _newton(flange, Q[k - 1].copy(), x_d, R_d, rows, rank, FIRST_ITERATIONS,
+                                               damped=True)
+        if not ok:
+            dist = float(np.linalg.norm(e[:3]))
+            ang = float(np.linalg.norm(e[3:])) if orient else 0.0
+            what = f"{dist:.3g} m" + (f" and {ang:.3g} rad" if orient else "")
+            raise ScenarioError(f"{where}.path: {arm.label}'s flange cannot reach the path at {_where(spec, times[k])}: "
+                                f"{what} left at the closest pose found (point {np.round(x_d, 4).tolist()}); move the "
+                                "path nearer the arm or change the posture")
+        sv = float(s[rank - 1])
+        if sv < spec.singular_tolerance:
+            raise ScenarioError(f"{where}.path: singular pose at {_where(spec, times[k])}: the flange Jacobian's "
+                                f"smallest singular value is {sv:.3g} (< singular_tolerance {spec.singular_tolerance:g})"
+                                "; the path passes through (or too near) a pose where the flange cannot move in every "
+                                "direction: move the path away from the workspace boundary or change the posture")
+        min_sv = min(min_sv, sv)
+        Jt = np.ascontiguousarray(J[rows])
+        dq, N = _rates(Jt, pinv, XDOT[k], k_post * (posture - q))
+        jdq = flange.jdot_qdot(q, dq)[rows]
+        Q[k], DQ[k], NULL[k] = q, dq, N
+        DDQ_ROW[k] = pinv @ (XDDOT[k] - jdq)
+        max_pos = max(max_pos, float(np.linalg.norm(e[:3])))
+        if orient:
+            max_rot = max(max_rot, float(np.linalg.norm(e[3:])))
+    DDQ = DDQ_ROW.copy()
+    if K >= 3:
+        d = np.empty((K, n))
+        d[1:-1] = (DQ[2:] - DQ[:-2]) / (2 * h)
+        d[0] = (-3 * DQ[0] + 4 * DQ[1] - DQ[2]) / (2 * h)
+        d[-1] = (3 * DQ[-1] - 4 * DQ[-2] + DQ[-3]) / (2 * h)
+        DDQ += np.einsum("kij,kj->ki", NULL, d)
+    _check_ranges(spec, arm, times, Q, where)
+    return IKResult(np.asarray(times, dtype=np.float64).copy(), Q, DQ, DDQ, _time.perf_counter() - started,
+                    max_pos, max_rot, min_sv)
+
+
+def _check_ranges(spec: CartesianSpec, arm: Any, times: np.ndarray, Q: np.ndarray, where: str) -> None:
+    lo, hi = arm.ranges[:, 0], arm.ranges[:, 1]
+    below, above = Q < lo, Q > hi
+    bad = np.argwhere(below | above)
+    if bad.size:
+        k, j = (int(v) for v in bad[0])
+        side, edge = ("below", lo[j]) if below[k, j] else ("above", hi[j])
+        raise ScenarioError(f"{where}.path: joint {arm.joints[j]} would leave its range [{lo[j]:.4g}, {hi[j]:.4g}] at "
+                            f"{_where(spec, times[k])}: q = {Q[k, j]:.4g}, {abs(Q[k, j] - edge):.3g} {side} the "
+                            "edge; move the path or change the posture")
