@@ -25,6 +25,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from log_digest import digests, matching_set, version_key  # noqa: E402
 
 DATASETS = matching_set(GOLDEN, version_key())
+ADDED_GROUPS = ("task/",)
+"""Log groups added after the digests were saved (issue 25: the flange's pose, computed from the logged rows after
+the loop): additions, not changes, to every log."""
 
 
 def test_every_set_covers_the_same_runs_and_datasets():
@@ -45,7 +48,11 @@ def test_log_is_bit_identical_to_the_saved_digest(scenario, tmp_path):
     log = tmp_path / (Path(scenario).stem + ".h5")
     got = digests(str(log))
     want = DATASETS[scenario]
-    assert sorted(got) == sorted(want)
+    # Datasets added since the digests were saved must be in a group that is new as a whole (ADDED_GROUPS): every
+    # dataset the digests know must still be there, bit for bit, and no other new one may appear.
+    assert sorted(set(want) - set(got)) == []
+    assert [name for name in sorted(set(got) - set(want)) if not name.startswith(ADDED_GROUPS)] == []
+    got = {name: value for name, value in got.items() if name in want}
     changed = [name for name in got if got[name] != want[name]]
     assert not changed, f"datasets changed: {changed}"
 

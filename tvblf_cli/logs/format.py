@@ -15,6 +15,8 @@ UNITS = {
     "reference/dq": "rad/s", "reference/ddq": "rad/s^2", "envelope/lower": "rad", "envelope/upper": "rad",
     "control/tau": "N m", "control/tau_cmd": "N m", "estimate/n_hat": "N m", "estimate/n_true": "N m",
     "disturbance/tau_ext": "N m", "measured/q": "rad", "measured/dq": "rad/s", "measured/ddq": "rad/s^2",
+    "task/flange_pos": "m", "task/flange_pos_d": "m", "task/flange_quat": "1", "task/flange_quat_d": "1",
+    "task/position_error": "m", "task/orientation_error": "rad", "task/margin": "m",
 }
 """The ``units`` attribute of every dataset whose meaning the schema fixes (the required ones and the optional
 measured state); a reader refuses a log whose units differ (a plot or metric would silently mix rad and deg).

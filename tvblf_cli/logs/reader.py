@@ -84,8 +84,9 @@ def _warn_status(log: RunLog) -> None:
 
 def _per_joint(name: str) -> bool:
     """Whether a dataset has one column per joint: all but a disturbance's own signals (the dragged body's position,
-    quaternion and velocity have 3, 4 and 3 columns; docs/log-format.md); disturbance/tau_ext is per joint."""
-    return not name.startswith("disturbance/") or name == "disturbance/tau_ext"
+    quaternion and velocity have 3, 4 and 3 columns; docs/log-format.md); disturbance/tau_ext is per joint. The
+    task/ group (the flange's pose) is Cartesian: 3 or 4 columns, or one."""
+    return (not name.startswith("disturbance/") or name == "disturbance/tau_ext") and not name.startswith("task/")
 
 
 def _read_log(path: Path, datasets: Iterable[str] | None, optional: tuple[str, ...] = ()) -> RunLog:

@@ -157,6 +157,8 @@ class LogWriter:
     def commit(self, rows: int) -> None:
         """Rows ``staged .. staged + rows - 1`` of every dataset's chunk now hold data (written in place through
         :attr:`staging`, or by :meth:`append`): the sinks see them, and a chunk they fill goes to disk."""
+        if getattr(self, "_ended", False) and rows:
+            raise ValueError("LogWriter.commit: rows after end_rows()")
         if not 0 <= rows <= self.room:
             raise ValueError(f"LogWriter.commit: {rows} rows; the chunk has room for 0..{self.room}")
         if rows == 0:
@@ -212,6 +214,23 @@ class LogWriter:
             self._write_chunk(self._buf, self._written, self._staged)
             self._written += self._staged
             self._staged = 0
+
+    def end_rows(self) -> None:
+        """No more rows: the staged ones go to disk now, so that datasets derived from the logged rows can be read
+        back from :attr:`file` (e.g. the task/ group, tvblf_cli.sim.task_log) before :meth:`finish`."""
+        self._flush_rows()
+        self._ended = True
+
+    def create_derived(self, name: str, shape: tuple[int, ...], units: str, float32: bool = False) -> Any:
+        """A dataset computed from the logged rows after :meth:`end_rows` (with this writer's compression)."""
+        if not getattr(self, "_ended", False):
+            raise ValueError("LogWriter.create_derived: call end_rows() first (rows still streaming)")
+        filters = {"shuffle": True, "compression": "gzip", "compression_opts": DEFLATE_LEVEL} if self._deflate else {}
+        if self._deflate and shape[0] == 0:
+            filters = {}
+        ds = self._file.create_dataset(name, shape=shape, dtype="f4" if float32 else "f8", **filters)
+        ds.attrs["units"] = units
+        return ds
 
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
         self._drain()  # metadata after the chunks, in the same order as without the thread (reproducible files)

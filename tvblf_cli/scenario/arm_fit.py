@@ -92,4 +92,10 @@ def fit_arm(scenario: Any, where: str, base_dir: Path | None = None, overrides: 
             if origin is not None:
                 message = f"{origin}{message[len(where):]} (in a preset {where} extends)"
         raise ScenarioError(message)
+    from tvblf_cli.tasks import ik
+
+    try:
+        ik.resolve(scenario, arm)  # a Cartesian path becomes a joint reference for this arm, once, here
+    except ScenarioError as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
     return arm

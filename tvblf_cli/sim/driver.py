@@ -17,7 +17,7 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from tvblf_cli.engine import mjc
-from tvblf_cli.sim import disturbances, loop
+from tvblf_cli.sim import disturbances, loop, task_log
 from tvblf_cli.sim.reference_check import check_ranges
 from tvblf_cli.tasks import envelope, reference
 from tvblf_cli.laws import abi
@@ -449,6 +449,8 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
                 writer.file.require_group("disturbance")
                 writer.set_attrs(disturbances.describe(_with_rope_length(plant.disturbances)), where="disturbance")
+                writer.end_rows()
+                task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all")
                 logged = writer.rows
                 path = writer.finish()
             except OSError as exc:

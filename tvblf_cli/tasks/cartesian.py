@@ -25,14 +25,17 @@ while they move), or a fixed ``{quat: [w, x, y, z]}`` / ``{rpy: [r, p, y]}``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, PrivateAttr, model_validator
 
 from tvblf_cli.scenario.types import JointVector, StrictModel
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+PPOLY = 1
+"""tasks.reference.PPOLY (reference imports this module for its union, so the code is repeated here; reference
+asserts they agree)."""
 
 
 class LinePath(StrictModel):
@@ -140,6 +143,26 @@ class CartesianSpec(StrictModel):
     singular_tolerance: float = Field(
         default=1e-3, gt=0, description="Smallest singular value of the flange Jacobian (m or rad per rad) "
         "accepted along the path; below it the pose is called singular and the path refused")
+
+    _joint: Any = PrivateAttr(default=None)
+    """The packed joint reference (tasks/ppoly.py) inverse kinematics made of this path for one arm and one
+    timing (tasks/ik.py: resolve, called when the scenario is fitted to its arm)."""
+    _ik: Any = PrivateAttr(default=None)
+    """That conversion's :class:`tvblf_cli.tasks.ik.IKResult` and cache key."""
+
+    def packed(self, n: int) -> tuple[int, np.ndarray]:
+        """The joint reference as the loop's (kind code, P); a fresh copy (the evaluator writes its segment hint)."""
+        if self._joint is None:
+            raise ValueError("trajectory: a Cartesian path becomes a joint reference when the scenario is fitted "
+                             "to its arm (tvblf_cli.scenario.fit_arm); this one was not, so it cannot be sampled "
+                             "yet (e.g. by an orbit layout of network centres, which needs a joint reference)")
+        if self._joint.shape[1] != n:
+            raise ValueError(f"trajectory: the Cartesian path was converted for {self._joint.shape[1]} joints, not {n}")
+        return PPOLY, self._joint.copy()
+
+    def period(self, n: int) -> float | None:
+        """None: the joint motion of a repeated path need not repeat (the null-space motion drifts)."""
+        return None
 
 
 @dataclass(frozen=True)

@@ -312,3 +312,66 @@ def _check_ranges(spec: CartesianSpec, arm: Any, times: np.ndarray, Q: np.ndarra
         raise ScenarioError(f"{where}.path: joint {arm.joints[j]} would leave its range [{lo[j]:.4g}, {hi[j]:.4g}] at "
                             f"{_where(spec, times[k])}: q = {Q[k, j]:.4g}, {abs(Q[k, j] - edge):.3g} {side} the "
                             "edge; move the path or change the posture")
+
+
+_CACHE: dict[str, tuple[IKResult, np.ndarray]] = {}
+_CACHE_SIZE = 8
+"""Conversions kept per process (a sweep refits the scenario for every variant; the path, arm and timing rarely
+change between variants)."""
+
+
+def default_posture(scenario: Any, arm: Any) -> np.ndarray:
+    """trajectory.posture, else robot.initial.q, else the middle of each joint's range (0 where it has none)."""
+    from tvblf_cli.scenario.types import joint_array
+
+    spec = scenario.trajectory
+    if spec.posture is not None:
+        return joint_array(spec.posture, arm.n)
+    if scenario.robot.initial.q is not None:
+        return joint_array(scenario.robot.initial.q, arm.n)
+    lo, hi = arm.ranges[:, 0], arm.ranges[:, 1]
+    return np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+
+
+def control_instants(scenario: Any) -> np.ndarray:
+    """t_k = k * control period, k = 0 .. until the last one is at or after the run's end."""
+    sim = scenario.simulation
+    period = sim.timestep * sim.control_every
+    K = int(np.ceil(scenario.duration / period - 1e-9)) + 1
+    return np.arange(max(K, 2)) * period
+
+
+def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | None:
+    """Convert a Cartesian trajectory of ``scenario`` into its joint reference for ``arm`` (once: cached on the
+    spec and per process). Returns the conversion's result, or None for a joint-space trajectory."""
+    import hashlib
+    import json
+
+    from tvblf_cli.tasks import ppoly
+
+    spec = scenario.trajectory
+    if not isinstance(spec, CartesianSpec):
+        return None
+    times = control_instants(scenario)
+    posture = default_posture(scenario, arm)
+    key = hashlib.sha256(json.dumps([spec.model_dump(mode="json"), arm.sha256, list(arm.joints), arm.ref,
+                                     times[1] - times[0], len(times), posture.tolist()]).encode()).hexdigest()
+    if spec._ik is not None and spec._ik[1] == key:
+        return spec._ik[0]  # type: ignore[no-any-return]
+    if key not in _CACHE:
+        result = solve(spec, arm, scenario.robot, times, posture, where)
+        seg = ppoly.build(result.times, result.q, result.dq, result.ddq, where=where)
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = (result, ppoly.pack(seg))
+    result, P = _CACHE[key]
+    spec._joint = P
+    spec._ik = (result, key)
+    return result
+
+
+def describe(result: IKResult) -> str:
+    """One line for validate and run: how long the conversion took and how exactly it holds the path."""
+    return (f"inverse kinematics: {len(result.times)} control instants in {result.seconds:.2f} s; flange within "
+            f"{result.max_position_error:.1e} m and {result.max_orientation_error:.1e} rad of the path; smallest "
+            f"singular value {result.min_singular_value:.3g}")

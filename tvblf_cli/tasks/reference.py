@@ -18,7 +18,8 @@ from numba import njit
 from pydantic import Field
 
 from tvblf_cli.scenario.types import JointVector, StrictModel, joint_array
-from tvblf_cli.tasks import fourier, ppoly
+from tvblf_cli.tasks import cartesian, fourier, ppoly
+from tvblf_cli.tasks.cartesian import CartesianSpec
 from tvblf_cli.tasks.fourier import FourierSpec
 from tvblf_cli.tasks.recorded import FileSpec
 from tvblf_cli.tasks.waypoints import WaypointsSpec
@@ -26,6 +27,7 @@ from tvblf_cli.tasks.waypoints import WaypointsSpec
 SINUSOID = 0
 PPOLY = ppoly.KIND
 FOURIER = fourier.KIND
+assert cartesian.PPOLY == PPOLY  # a Cartesian path packs to the joint reference inverse kinematics made of it
 
 
 class SinusoidSpec(StrictModel):
@@ -38,7 +40,8 @@ class SinusoidSpec(StrictModel):
     offset: JointVector = Field(default=0.0, description="Offset (rad)")
 
 
-TrajectorySpec = Annotated[Union[SinusoidSpec, WaypointsSpec, FourierSpec, FileSpec], Field(discriminator="kind")]
+TrajectorySpec = Annotated[Union[SinusoidSpec, WaypointsSpec, FourierSpec, FileSpec, CartesianSpec],
+                           Field(discriminator="kind")]
 
 
 def pack(spec: Any, n: int = 7) -> tuple[int, np.ndarray]:

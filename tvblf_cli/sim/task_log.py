@@ -1,0 +1,128 @@
+"""The log's ``task/`` group: the flange's actual and desired pose and the Cartesian error, for every run.
+
+Computed after the loop, from the rows already logged (``state/q`` and ``reference/q``), by forward kinematics of
+the plant's own model, before the log is renamed into place: the hot loop does not pay for it, and a sinusoid
+run's other datasets are the bits they always were (the group is an addition; tests/test_golden_logs.py). Rows are
+read and written in blocks, so memory does not grow with the run's length; the kinematics is compiled (MuJoCo's
+mj_kinematics through :mod:`tvblf_cli.engine.mjc`, ~1 us a row).
+
+Datasets (T rows each, world frame): ``task/flange_pos`` and ``task/flange_pos_d`` (T, 3) m, ``task/flange_quat``
+and ``task/flange_quat_d`` (T, 4) unit quaternions [w, x, y, z] (sign chosen with w >= 0),
+``task/position_error`` (T,) m = |p_d - p|, ``task/orientation_error`` (T,) rad = the angle of R_d^T R, and with an
+``envelope.task``, ``task/margin`` (T,) m (tasks/task_envelope.py).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numba import carray, njit
+
+from tvblf_cli.engine import mjc
+
+DATASETS = (
+    ("task/flange_pos", 3, "m"),
+    ("task/flange_pos_d", 3, "m"),
+    ("task/flange_quat", 4, "1"),
+    ("task/flange_quat_d", 4, "1"),
+    ("task/position_error", 0, "m"),
+    ("task/orientation_error", 0, "rad"),
+)
+BLOCK_ROWS = 65536
+"""Rows read, converted and written at a time."""
+
+
+@njit(cache=True)
+def _mat_to_quat(m, out):  # type: ignore[no-untyped-def]
+    """Row-major 3x3 rotation (9,) -> unit quaternion [w, x, y, z], w >= 0 (Shepperd's method: stable for any
+    rotation)."""
+    tr = m[0] + m[4] + m[8]
+    if tr > 0.0:
+        s = np.sqrt(tr + 1.0) * 2.0
+        w, x, y, z = 0.25 * s, (m[7] - m[5]) / s, (m[2] - m[6]) / s, (m[3] - m[1]) / s
+    elif m[0] > m[4] and m[0] > m[8]:
+        s = np.sqrt(1.0 + m[0] - m[4] - m[8]) * 2.0
+        w, x, y, z = (m[7] - m[5]) / s, 0.25 * s, (m[1] + m[3]) / s, (m[2] + m[6]) / s
+    elif m[4] > m[8]:
+        s = np.sqrt(1.0 + m[4] - m[0] - m[8]) * 2.0
+        w, x, y, z = (m[2] - m[6]) / s, (m[1] + m[3]) / s, 0.25 * s, (m[5] + m[7]) / s
+    else:
+        s = np.sqrt(1.0 + m[8] - m[0] - m[4]) * 2.0
+        w, x, y, z = (m[3] - m[1]) / s, (m[2] + m[6]) / s, (m[5] + m[7]) / s, 0.25 * s
+    sign = 1.0 if w >= 0.0 else -1.0
+    norm = np.sqrt(w * w + x * x + y * y + z * z)
+    out[0] = sign * w / norm
+    out[1] = sign * x / norm
+    out[2] = sign * y / norm
+    out[3] = sign * z / norm
+
+
+@njit(cache=True)
+def flange_rows(fn, mp, dp, qpos_addr, xpos_addr, xmat_addr, Q, pos, quat):  # type: ignore[no-untyped-def]
+    """pos[k] (3,), quat[k] (4,) = the flange's pose at joint positions Q[k] (the model's first n qpos)."""
+    n = Q.shape[1]
+    qpos = carray(mjc.float_ptr(qpos_addr), n)
+    xpos = carray(mjc.float_ptr(xpos_addr), 3)
+    xmat = carray(mjc.float_ptr(xmat_addr), 9)
+    for k in range(Q.shape[0]):
+        for i in range(n):
+            qpos[i] = Q[k, i]
+        mjc.call_md(fn[mjc.MJ_KINEMATICS], mp, dp)
+        for i in range(3):
+            pos[k, i] = xpos[i]
+        _mat_to_quat(xmat, quat[k])
+
+
+def quat_angle(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+    """Rotation angle (rad, in [0, pi]) between unit quaternions, row by row (either sign of either)."""
+    dot = np.abs(np.sum(qa * qb, axis=-1))
+    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+
+
+class FlangeKinematics:
+    """Batch forward kinematics of the flange on a private MjData of a MuJoCo model."""
+
+    def __init__(self, model: Any, n: int) -> None:
+        import mujoco
+
+        from tvblf_cli.laws.kinematics import site_id
+
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.n = n
+        sid = site_id(model)
+        self._addrs = (mjc.array_address(self.data.qpos), mjc.array_address(self.data.site_xpos) + 24 * sid,
+                       mjc.array_address(self.data.site_xmat) + 72 * sid)
+
+    def __call__(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        Q = np.ascontiguousarray(Q, dtype=np.float64)
+        pos, quat = np.zeros((Q.shape[0], 3)), np.zeros((Q.shape[0], 4))
+        flange_rows(mjc.function_table(), int(self.model._address), int(self.data._address), *self._addrs, Q, pos,
+                    quat)
+        return pos, quat
+
+
+def write(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = None) -> None:
+    """Add the task/ datasets to the writer's file (every row is on disk: after ``writer.end_rows()``).
+
+    ``margin``: None, or a function (t, pos, pos_d block) -> margin block of ``envelope.task``."""
+    f = writer.file
+    rows = int(f["time"].shape[0])
+    names = list(DATASETS) + ([("task/margin", 0, "m")] if margin is not None else [])
+    out = {}
+    for name, width, units in names:
+        shape = (rows,) if width == 0 else (rows, width)
+        out[name] = writer.create_derived(name, shape, units, float32)
+    fk = FlangeKinematics(model, n)
+    for start in range(0, rows, BLOCK_ROWS):
+        stop = min(rows, start + BLOCK_ROWS)
+        pos, quat = fk(f["state/q"][start:stop])
+        pos_d, quat_d = fk(f["reference/q"][start:stop])
+        block = {"task/flange_pos": pos, "task/flange_pos_d": pos_d, "task/flange_quat": quat,
+                 "task/flange_quat_d": quat_d, "task/position_error": np.linalg.norm(pos_d - pos, axis=1),
+                 "task/orientation_error": quat_angle(quat, quat_d)}
+        if margin is not None:
+            block["task/margin"] = margin(f["time"][start:stop], pos, pos_d)
+        for name, values in block.items():
+            out[name][start:stop] = values
