@@ -178,6 +178,7 @@ def _newton(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | N
     singular values, converged) with J, pinv and the singular values at the final q."""
     pin = flange.pin
     lam = 1e-2
+    guarded = damped
     pos, R, J = flange.pose_jacobian(q)
     e = _error(pos, R, x_d, R_d, pin)
     norm = float(np.linalg.norm(e))
@@ -196,8 +197,11 @@ def _newton(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | N
         pos, R, J_new = flange.pose_jacobian(q_new)
         e_new = _error(pos, R, x_d, R_d, pin)
         norm_new = float(np.linalg.norm(e_new))
-        if damped and norm_new > norm:
+        if guarded and norm_new > norm:  # a step that makes things worse is refused: damp more and retry
+            damped = True
             lam *= 4.0
+            if lam > 1e6:
+                break
             continue
         if damped:
             lam = max(lam / 4.0, 1e-8)
@@ -206,6 +210,22 @@ def _newton(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | N
         q, e, J, norm = q_new, e_new, J_new, norm_new
     pinv, sv = _pinv(np.ascontiguousarray(J[rows]), rank)
     return q, e, J, pinv, sv, norm < TOL
+
+
+def _closest_to_posture(flange: _Flange, q: np.ndarray, posture: np.ndarray, x_d: np.ndarray,
+                        R_d: np.ndarray | None, rows: slice, rank: int) -> tuple[np.ndarray, ...]:
+    """Slide along the self-motion manifold of the first point to where the posture error has no null-space part
+    (the pose on it nearest the posture, locally): there the posture task asks for no motion, so a path that starts
+    at rest starts the joints at rest too."""
+    out = _newton(flange, q, x_d, R_d, rows, rank, ITERATIONS, damped=False)
+    for _ in range(200):
+        q, e, J, pinv, s, ok = out
+        pull = posture - q
+        null = pull - pinv @ (J[rows] @ pull)
+        if not ok or float(np.abs(null).max()) < TOL:
+            break
+        out = _newton(flange, q + null, x_d, R_d, rows, rank, ITERATIONS, damped=False)
+    return out
 
 
 def _chord(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | None, rows: slice, rank: int,
@@ -257,6 +277,8 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
         R_d = path.R[k] if path.R is not None else None
         if k == 0:
             q, e, J, pinv, s, ok = _newton(flange, q, x_d, R_d, rows, rank, FIRST_ITERATIONS, damped=True)
+            if ok and k_post > 0.0:
+                q, e, J, pinv, s, ok = _closest_to_posture(flange, q, posture, x_d, R_d, rows, rank)
         else:
             # second order prediction with the latest null-space acceleration estimate (so that the null-space
             # part of q, which Newton leaves alone, is the integral of dq_d)
@@ -272,8 +294,11 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
             dist = float(np.linalg.norm(e[:3]))
             ang = float(np.linalg.norm(e[3:])) if orient else 0.0
             what = f"{dist:.3g} m" + (f" and {ang:.3g} rad" if orient else "")
+            closest = "the closest pose found"
+            if float(s[rank - 1]) < spec.singular_tolerance:
+                closest += f", a singular one (smallest singular value {float(s[rank - 1]):.2g})"
             raise ScenarioError(f"{where}.path: {arm.label}'s flange cannot reach the path at {_where(spec, times[k])}: "
-                                f"{what} left at the closest pose found (point {np.round(x_d, 4).tolist()}); move the "
+                                f"{what} left at {closest} (point {np.round(x_d, 4).tolist()}); move the "
                                 "path nearer the arm or change the posture")
         sv = float(s[rank - 1])
         if sv < spec.singular_tolerance:
