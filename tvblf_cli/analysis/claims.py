@@ -4,7 +4,9 @@ A claim quotes the article, names the runs and metrics it is judged by and one o
 ``reproduced`` when every criterion holds. The file also records ``expected``, our current finding, so that a
 changed finding fails the reproduction and becomes a reviewed edit of data rather than of code.
 
-Criteria (all metrics are per joint, from :func:`tvblf_cli.analysis.metrics.all_metrics` over a time window):
+Criteria (metrics are per joint, from :func:`tvblf_cli.analysis.metrics.all_metrics` over a time window; the
+flange's :data:`~tvblf_cli.analysis.metrics.TASK_METRICS`, e.g. ``min_task_margin`` of an ``envelope.task``, are
+one value, judged as a single joint):
 
 * ``threshold``: ``metric(run) OP value`` (or ``metric / per`` of the same run);
 * ``ordering``: ``metric(lower) < factor * metric(higher)`` (the ``lower`` run is the one expected smaller);
@@ -39,7 +41,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
-from tvblf_cli.analysis.metrics import METRICS
+from tvblf_cli.analysis.metrics import METRICS, TASK_METRICS
 from tvblf_cli.errors import ScenarioError
 from tvblf_cli.logs import RunLog
 from tvblf_cli.scenario.types import StrictModel
@@ -239,8 +241,8 @@ class ClaimsFile(StrictModel):
                     raise ValueError(f"figures {key}: run {run!r} is not declared under runs")
         if self.summary is not None:
             for m in self.summary.metrics:
-                if m not in METRICS:
-                    raise ValueError(f"summary: unknown metric {m!r} (known: {', '.join(METRICS)})")
+                if m not in METRICS and m not in TASK_METRICS:
+                    raise ValueError(f"summary: unknown metric {m!r} (known: {', '.join([*METRICS, *TASK_METRICS])})")
         ids = [c.id for c in expand(self)]
         if len(set(ids)) != len(ids):
             raise ValueError("claim ids must be unique")

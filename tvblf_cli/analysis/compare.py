@@ -31,6 +31,9 @@ class RunEntry:
     status: str
     metrics: dict[str, np.ndarray]
     ratio: dict[str, np.ndarray]
+    task: dict[str, float] = field(default_factory=dict)
+    """The flange's metrics (metrics.TASK_METRICS): one value each."""
+    task_ratio: dict[str, float] = field(default_factory=dict)
     joints: list[str] = field(default_factory=list)
     """This run's joints (its arm's), the order of its metrics; the ratio of each is to the baseline's joint of the
     same name (NaN where the baseline has none)."""
@@ -56,11 +59,14 @@ class Comparison:
             "joints": self.joints,
             "notes": self.notes,
             "units": {name: info.unit for name, info in metrics.METRICS.items()},
+            "task_units": {name: info.unit for name, info in metrics.TASK_METRICS.items()},
             "runs": [
                 {"file": r.file, "scenario": r.scenario, "controller": r.controller, "status": r.status,
                  "joints": r.joints,
                  "metrics": {k: _json_list(v) for k, v in r.metrics.items()},
-                 "ratio_to_baseline": {k: _json_list(v) for k, v in r.ratio.items()}}
+                 "ratio_to_baseline": {k: _json_list(v) for k, v in r.ratio.items()},
+                 "task_metrics": {k: _json_list(np.array([v]))[0] for k, v in r.task.items()},
+                 "task_ratio_to_baseline": {k: _json_list(np.array([v]))[0] for k, v in r.task_ratio.items()}}
                 for r in self.runs
             ],
         }
@@ -74,6 +80,9 @@ class Comparison:
                 for j, joint in enumerate(r.joints):
                     w.writerow([r.file, r.scenario, r.controller, name, metrics.METRICS[name].unit, joint,
                                 _csv_num(values[j]), _csv_num(r.ratio[name][j])])
+            for name, value in r.task.items():  # the flange's metrics: one row each, joint column "flange"
+                w.writerow([r.file, r.scenario, r.controller, name, metrics.TASK_METRICS[name].unit, "flange",
+                            _csv_num(value), _csv_num(r.task_ratio[name])])
         return buf.getvalue()
 
 
@@ -167,6 +176,11 @@ def compare(baseline: str | Path, runs: Sequence[str | Path], after: float = 1.0
     else:
         notes.append(f"every metric covers t in [{t0:g}, {t1:g}] s")
     values = [metrics.all_metrics(metrics.restrict(log, t0, t1), after=after, cutoff_hz=cutoff_hz) for log in logs]
+    tasks = [metrics.task_metrics(metrics.restrict(log, t0, t1), after=after) for log in logs]
+    missing = [str(p) for p, log in zip(paths, logs) if "task/position_error" not in log.data]
+    if missing:
+        notes.append("no task/ group (a log from before tvblf logged the flange) in " + ", ".join(missing)
+                     + ": its flange metrics are NaN")
     names = [log_joints(log) for log in logs]
     for p, joints in zip(paths[1:], names[1:]):
         if joints != names[0]:
@@ -175,11 +189,12 @@ def compare(baseline: str | Path, runs: Sequence[str | Path], after: float = 1.0
                          + (f"compare the joints of the same name only ({', '.join(common)})" if common
                             else "are undefined (no joint of the same name)"))
     entries = []
-    for p, log, vals, joints in zip(paths, logs, values, names):
+    for p, log, vals, joints, task in zip(paths, logs, values, names, tasks):
         match = [names[0].index(j) if j in names[0] else -1 for j in joints]
         entries.append(RunEntry(
             file=str(p), scenario=log.name, controller=log.controller, status=log.status, metrics=vals,
             ratio={k: ratio(v, _aligned(values[0][k], match)) for k, v in vals.items()}, joints=joints,
+            task=task, task_ratio={k: float(ratio(np.array([v]), np.array([tasks[0][k]]))[0]) for k, v in task.items()},
         ))
     return Comparison(baseline=str(paths[0]), after=after, cutoff_hz=cutoff_hz, span=(t0, t1), joints=names[0],
                       runs=entries, notes=notes)
@@ -253,6 +268,14 @@ def format_table(cmp: Comparison) -> str:
             if k > 0:
                 lines.append(f"  {'  ratio to baseline':<{name_w - 2}}"
                              + "".join(f"{_fmt_ratio(v):>{col_w}}" for v in r.ratio[name]))
+    lines.append("")
+    lines.append("== task (the flange, world frame) ==")
+    for name, info in metrics.TASK_METRICS.items():
+        lines.append(f"{name} [{info.unit}]: {info.text}")
+        for k, (r, label) in enumerate(zip(cmp.runs, labels)):
+            value = r.task.get(name, float("nan"))
+            extra = f"  ({_fmt_ratio(r.task_ratio.get(name, float('nan')))} baseline)" if k > 0 else ""
+            lines.append(f"  {label:<{name_w - 2}}{_fmt(value):>{col_w}}{extra}")
     return "\n".join(lines) + "\n"
 
 

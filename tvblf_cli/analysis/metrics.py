@@ -314,3 +314,41 @@ def all_metrics(log: RunLog, after: float = 1.0, cutoff_hz: float = 10.0) -> dic
     with np.errstate(divide="ignore", invalid="ignore"):  # NaN for laws without an estimate, inf for N = 0
         out["fit_ratio"] = np.asarray(out["rms_n_err"]) / np.asarray(out["rms_n_true"])
     return {name: np.asarray(out[name], dtype=np.float64) for name in METRICS}
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Task space: the flange (one value per run, not per joint)
+
+TASK_METRICS: dict[str, MetricInfo] = {
+    "rms_pos_err": MetricInfo("task", "m", "RMS of the flange position error |p - p_d| (world frame)"),
+    "max_pos_err": MetricInfo("task", "m", "max flange position error |p - p_d|"),
+    "rms_rot_err": MetricInfo("task", "rad", "RMS of the flange orientation error (angle of R_d^T R)"),
+    "max_rot_err": MetricInfo("task", "rad", "max flange orientation error"),
+    "min_task_margin": MetricInfo("task", "m", "min distance of the flange inside envelope.task (< 0: outside; "
+                                  "NaN without one)"),
+    "task_violation_time": MetricInfo("task", "s", "total time with the flange outside envelope.task"),
+}
+"""Every key of :func:`task_metrics`: one value per run, from the log's task/ group (the flange's pose)."""
+
+TASK_DATASETS = ("task/position_error", "task/orientation_error")
+"""What :func:`task_metrics` reads (and task/margin when the log has it); logs written before the task/ group
+existed have none: every task metric is then NaN."""
+
+
+def task_metrics(log: RunLog, after: float = 1.0) -> dict[str, float]:
+    """Every metric of :data:`TASK_METRICS`. Errors over t >= ``after`` (as the per-joint tracking metrics),
+    the task envelope's margin over the whole log (as the joint envelope's)."""
+    out = {name: float("nan") for name in TASK_METRICS}
+    if "task/position_error" not in log.data:
+        return out
+    mask = window(log, after)
+    for key, name in (("pos", "task/position_error"), ("rot", "task/orientation_error")):
+        e = log[name][mask]
+        if e.shape[0]:
+            out[f"rms_{key}_err"] = float(np.sqrt(np.mean(np.square(e))))
+            out[f"max_{key}_err"] = float(np.max(np.abs(e)))
+    if "task/margin" in log.data and log["task/margin"].shape[0]:
+        margin = log["task/margin"]
+        out["min_task_margin"] = float(np.min(margin))
+        out["task_violation_time"] = float(np.sum(margin < 0.0) * sample_period(log.time))
+    return out

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 FIGURE_NAMES = ("position_error", "velocity_error", "acceleration", "acceleration_error", "torque", "estimate",
-                "reference", "band", "learning")
+                "reference", "band", "learning", "cartesian")
 """The same names as tvblf_cli.figures.FIGURES (kept here so that --help needs no matplotlib import)."""
 
 

@@ -34,6 +34,8 @@ def render(
         "--camera", help="'auto' (frames the arm over the rendered states) or a camera of the model, e.g. overview")
     ] = "auto",
     ghost: Annotated[bool, typer.Option("--ghost", help="Overlay the reference pose θd as a translucent arm")] = False,
+    path: Annotated[bool, typer.Option("--path", help="Draw the desired flange path (the log's task/flange_pos_d) "
+                                                      "as a thin orange line")] = False,
     fps: Annotated[float, typer.Option("--fps", help="Video frame rate")] = 30.0,
     speed: Annotated[float, typer.Option("--speed", help="Video playback speed (x real time)")] = 1.0,
     video_size: Annotated[str, typer.Option("--video-size", help="Video size WIDTHxHEIGHT (multiples of 16)")] = "640x480",
@@ -60,7 +62,9 @@ def render(
         raise TvblfError(f"{log}: the log has no rows to render (status {run_log.status!r})")
     wanted = rnd.parse_times(times) if times is not None else rnd.default_times(run_log)
     target = out if out is not None else log.parent / run_log.name / "render"
-    frames = rnd.render_frames(run_log, wanted, width, height, camera=camera, ghost=ghost)
+    if path:
+        rnd.desired_path(run_log)  # a log without it: one line, before anything is rendered
+    frames = rnd.render_frames(run_log, wanted, width, height, camera=camera, ghost=ghost, path=path)
     check_writable(target)
     for i, frame in enumerate(frames):
         path = rnd.save_png(frame.image, target / f"frame{i + 1:02d}_t{frame.time:07.3f}.png")
@@ -70,4 +74,4 @@ def render(
     typer.echo(str(save_figure(fig, target / "frames.png", "png", 300)))
     if video is not None:
         typer.echo(str(rnd.write_video(run_log, video, fps=fps, speed=speed, width=vw, height=vh, camera=camera,
-                                       ghost=ghost)))
+                                       ghost=ghost, path_line=path)))

@@ -106,7 +106,9 @@ def _metric_lookup(logs: dict[str, RunLog],
             part = slice_log(log, start, end)
             if len(part.time) == 0:
                 raise TvblfError(f"claims: run {run!r} has no rows in t in [{start}, {end}]")
-            cache[key] = metrics.all_metrics(part, after=start)
+            # the flange's metrics (one value per run) as length-1 arrays: a claim reads them as one "joint"
+            task = {k: np.array([v]) for k, v in metrics.task_metrics(part, after=start).items()}
+            cache[key] = {**metrics.all_metrics(part, after=start), **task}
         values = cache[key]
         if metric not in values:
             raise TvblfError(f"claims: unknown metric {metric!r} (known: {', '.join(sorted(values))})")
@@ -322,7 +324,9 @@ def summarise(spec: SummarySpec, logs: dict[str, RunLog],
     rows: dict[str, dict[str, float]] = {}
     for name, log in logs.items():
         start, end = spec.window.bounds((durations or {}).get(name, float(log.time[-1]) if len(log.time) else 0.0))
-        values = metrics.all_metrics(slice_log(log, 0.0, end), after=start)
+        part = slice_log(log, 0.0, end)
+        values = {**metrics.all_metrics(part, after=start),
+                  **{k: np.array([v]) for k, v in metrics.task_metrics(part, after=start).items()}}
         rows[name] = {m: float(np.nanmin(values[m]) if metrics.worst_joint(m) == "min" else np.nanmax(values[m]))
                       if np.isfinite(values[m]).any() else float("nan") for m in spec.metrics}
     return SummaryTable(spec, rows)
@@ -513,13 +517,13 @@ def write_report(rep: Reproduction) -> None:
 
 
 def _summary_lines(table: SummaryTable) -> list[str]:
-    from tvblf_cli.analysis.metrics import METRICS
+    from tvblf_cli.analysis.metrics import METRICS, TASK_METRICS
 
     spec = table.spec
     lines = ["## Summary", "",
              f"Worst joint per run (smallest margin, largest of every other metric); constraint metrics over the whole "
              f"run, the others over {spec.window.text()}.", ""]
-    head = [f"{m} ({METRICS[m].unit})" for m in spec.metrics]
+    head = [f"{m} ({(METRICS.get(m) or TASK_METRICS[m]).unit})" for m in spec.metrics]
     lines += ["| run | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
     for name, row in table.rows.items():
         lines.append(f"| {name} | " + " | ".join(f"{row[m]:.4g}" for m in spec.metrics) + " |")

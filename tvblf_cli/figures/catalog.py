@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Callable
 from tvblf_cli.errors import OutputError
 from tvblf_cli.figures.acceleration import plot_acceleration, plot_acceleration_error
 from tvblf_cli.figures.band import plot_band
+from tvblf_cli.figures.cartesian import plot_cartesian
 from tvblf_cli.figures.estimate import plot_estimate
 from tvblf_cli.figures.learning import plot_learning
 from tvblf_cli.figures.reference import plot_reference
@@ -31,6 +32,7 @@ FIGURES: dict[str, Callable[..., "Figure"]] = {
     "reference": plot_reference,
     "band": plot_band,
     "learning": plot_learning,
+    "cartesian": plot_cartesian,
 }
 """Figure name -> builder. Every builder takes (runs, style) and returns a Figure."""
 

@@ -164,8 +164,10 @@ NEEDED = (
     "envelope/upper", "control/tau", "control/tau_cmd", "estimate/n_hat", "estimate/n_true",
 )
 
-OPTIONAL = ("controller/w_norm", "controller/h_max")
-"""Signals some laws log (the RBF network's weight norm and largest activation, tvblf_nn and nn): read when there."""
+OPTIONAL = ("controller/w_norm", "controller/h_max", "task/flange_pos", "task/flange_pos_d", "task/position_error",
+            "task/orientation_error")
+"""Signals some laws log (the RBF network's weight norm and largest activation, tvblf_nn and nn), and the flange's
+pose (the task/ group, figures/cartesian.py; absent from logs written before it): read when there."""
 
 
 def reference_period(attrs: dict[str, Any]) -> float | None:

@@ -34,6 +34,12 @@ DEFAULT_SIZE = (1280, 960)
 BACKGROUND_TOP = np.array([206, 216, 228], dtype=float)
 BACKGROUND_BOTTOM = np.array([244, 246, 248], dtype=float)
 GHOST_RGBA = (0.15, 0.55, 0.95, 0.2)
+PATH_RGBA = (0.90, 0.35, 0.05, 0.9)
+"""The desired flange path (``tvblf render --path``): a thin orange line through the scene."""
+PATH_SEGMENTS = 400
+"""Most segments the drawn path has (evenly spaced in time over the run)."""
+PATH_WIDTH = 0.004
+"""Radius (m) of the path's capsules."""
 FLOOR_HALF_SIZE = 150.0
 """The floor is enlarged for pictures so that it fills the view up to the horizon."""
 
@@ -134,12 +140,13 @@ OBJECT_DATASETS = ("disturbance/object_position", "disturbance/object_quaternion
 
 
 def datasets_to_read(path: Path) -> tuple[str, ...]:
-    """LOG_DATASETS, plus OBJECT_DATASETS if the log holds them (a run with a dragged body)."""
+    """LOG_DATASETS, plus OBJECT_DATASETS if the log holds them (a run with a dragged body), and the desired flange
+    path (task/flange_pos_d, for --path) when there."""
     import h5py
 
     try:
         with h5py.File(path, "r") as fh5:
-            return LOG_DATASETS + tuple(name for name in OBJECT_DATASETS if name in fh5)
+            return LOG_DATASETS + tuple(name for name in (*OBJECT_DATASETS, "task/flange_pos_d") if name in fh5)
     except OSError:  # not a readable HDF5 file: read_log says so in its own words
         return LOG_DATASETS
 
@@ -333,9 +340,10 @@ class Scene:
     """A renderer for one model with the staged look, the framing camera and an optional ghost of the reference."""
 
     def __init__(self, model: "mujoco.MjModel", width: int, height: int, camera: Any, ghost: bool = False,
-                 quality: str = "still", props: Sequence[Prop] = ()) -> None:
+                 quality: str = "still", props: Sequence[Prop] = (), path: np.ndarray | None = None) -> None:
         import mujoco
 
+        self.path = None if path is None else _path_points(path)
         stage(model, width, height, quality)
         self.props = list(props)
         self._payload_geoms: dict[int, np.ndarray] = {}
@@ -384,6 +392,8 @@ class Scene:
             for prop in self.props:
                 if prop.kind == "drag" and prop.model == "force" and prop.active(t):
                     self._draw_drag(prop)
+        if self.path is not None:
+            self._draw_path()
         if self.ghost_data is not None and q_ref is not None:
             g = self.ghost_data
             g.qpos[: len(q_ref)] = q_ref
@@ -412,6 +422,29 @@ class Scene:
             rgb = rgb.copy()
             rgb[empty] = self._background[empty]
         return rgb
+
+    def _draw_path(self) -> None:
+        """The desired flange path as a chain of thin capsules (decoration: not background when segmenting)."""
+        import mujoco
+
+        scn = self.renderer.scene
+        pts = self.path
+        assert pts is not None
+        rgba = np.array(PATH_RGBA, dtype=np.float32)
+        for a, b in zip(pts[:-1], pts[1:]):
+            if scn.ngeom >= scn.maxgeom:
+                return
+            if float(np.linalg.norm(b - a)) < 1e-9:
+                continue
+            geom = scn.geoms[scn.ngeom]
+            mujoco.mjv_initGeom(geom, int(mujoco.mjtGeom.mjGEOM_CAPSULE), np.zeros(3), np.zeros(3),
+                                np.eye(3).reshape(-1), rgba)
+            mujoco.mjv_connector(geom, int(mujoco.mjtGeom.mjGEOM_CAPSULE), PATH_WIDTH, a, b)
+            geom.objtype = int(mujoco.mjtObj.mjOBJ_UNKNOWN)
+            geom.category = int(mujoco.mjtCatBit.mjCAT_DECOR)
+            geom.segid = scn.ngeom
+            geom.objid = 0
+            scn.ngeom += 1
 
     def _draw_drag(self, prop: Prop) -> None:
         """A box on the floor trailing the flange against its horizontal velocity, and the rope between them."""
@@ -478,13 +511,31 @@ def annotate(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
     return np.asarray(Image.alpha_composite(pil, layer).convert("RGB"))
 
 
+def _path_points(path: np.ndarray) -> np.ndarray:
+    """At most PATH_SEGMENTS + 1 points of the logged path, evenly spaced in time, the last one kept."""
+    pts = np.asarray(path, dtype=np.float64)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if len(pts) <= PATH_SEGMENTS + 1:
+        return pts
+    idx = np.unique(np.linspace(0, len(pts) - 1, PATH_SEGMENTS + 1).round().astype(int))
+    return pts[idx]
+
+
+def desired_path(log: "RunLog") -> np.ndarray:
+    """The log's desired flange path (task/flange_pos_d), or a one-line error for a log without it."""
+    if "task/flange_pos_d" not in log.data:
+        raise TvblfError(f"{log.path}: --path: the log has no task/flange_pos_d (written before tvblf logged the "
+                         "flange's pose); run the scenario again")
+    return np.asarray(log["task/flange_pos_d"])
+
+
 def _active(windows: Sequence[Any], t: float) -> tuple[str, ...]:
     """Labels of the windows [start, end) active at t."""
     return tuple(dict.fromkeys(w.label for w in windows if w.start <= t < w.end))
 
 
 def render_frames(log: "RunLog", times: Sequence[float], width: int = DEFAULT_SIZE[0], height: int = DEFAULT_SIZE[1],
-                  camera: str = AUTO_CAMERA, ghost: bool = False) -> list[Frame]:
+                  camera: str = AUTO_CAMERA, ghost: bool = False, path: bool = False) -> list[Frame]:
     """Images of the arm at the logged states nearest ``times`` (one camera for all, so frames compare)."""
     from tvblf_cli.figures import disturbance_windows
 
@@ -494,7 +545,7 @@ def render_frames(log: "RunLog", times: Sequence[float], width: int = DEFAULT_SI
     props = scene_props(log.attrs)
     cam = _camera(model, camera, [q[k] for k in rows], width / height, [float(log.time[k]) for k in rows], props,
                   None if dq is None else [dq[k] for k in rows])
-    scene = Scene(model, width, height, cam, ghost=ghost, props=props)
+    scene = Scene(model, width, height, cam, ghost=ghost, props=props, path=desired_path(log) if path else None)
     windows = disturbance_windows(log.attrs)
     try:
         frames = []
@@ -576,7 +627,7 @@ def check_video(path: Path, width: int, height: int) -> None:
 
 def write_video(log: "RunLog", path: Path, fps: float = 30.0, speed: float = 1.0,
                 width: int = 640, height: int = 480, camera: str = AUTO_CAMERA, ghost: bool = False,
-                start: float | None = None, end: float | None = None) -> Path:
+                start: float | None = None, end: float | None = None, path_line: bool = False) -> Path:
     """An MP4 of the run (H.264 through imageio-ffmpeg), ``speed`` times real time, with the time written on it."""
     check_video(path, width, height)
     import imageio.v2 as imageio
@@ -596,7 +647,8 @@ def write_video(log: "RunLog", path: Path, fps: float = 30.0, speed: float = 1.0
     sample = rows[:: max(1, len(rows) // 200)]
     cam = _camera(model, camera, [q[k] for k in sample], width / height, [float(t[k]) for k in sample], props,
                   None if dq is None else [dq[k] for k in sample])
-    scene = Scene(model, width, height, cam, ghost=ghost, quality="video", props=props)
+    scene = Scene(model, width, height, cam, ghost=ghost, quality="video", props=props,
+                  path=desired_path(log) if path_line else None)
     windows = disturbance_windows(log.attrs)
     tag = "" if log.status in ("", "completed") else f" [{log.status.upper()}]"
     path.parent.mkdir(parents=True, exist_ok=True)

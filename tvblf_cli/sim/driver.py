@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import signal
 import threading
+from functools import partial
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +20,7 @@ import numpy as np
 from tvblf_cli.engine import mjc
 from tvblf_cli.sim import disturbances, loop, task_log
 from tvblf_cli.sim.reference_check import check_ranges
-from tvblf_cli.tasks import envelope, reference
+from tvblf_cli.tasks import envelope, reference, task_envelope
 from tvblf_cli.laws import abi
 from tvblf_cli.laws.door import Arm as LawArm, PreparedLaw, prepare_controller
 from tvblf_cli.laws.entry import LawBuffers
@@ -106,6 +107,10 @@ def build_plant(scenario: Scenario, arm: Arm | None = None) -> Plant:
 
     if arm is None:
         arm = fit_arm(scenario, "robot")
+    else:
+        from tvblf_cli.tasks import ik
+
+        ik.resolve(scenario, arm)  # a Cartesian path not yet converted (a scenario rebuilt from a log): now, once
     sim = scenario.simulation
 
     def pose_at(t: float, n: int) -> tuple[np.ndarray, np.ndarray]:  # where the reference puts the arm at t
@@ -450,7 +455,9 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 writer.file.require_group("disturbance")
                 writer.set_attrs(disturbances.describe(_with_rope_length(plant.disturbances)), where="disturbance")
                 writer.end_rows()
-                task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all")
+                task_env = getattr(loaded.scenario.envelope, "task", None)
+                task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all",
+                               margin=None if task_env is None else partial(task_envelope.margin, task_env))
                 logged = writer.rows
                 path = writer.finish()
             except OSError as exc:

@@ -7,13 +7,17 @@ lower, upper and the (6, n) block [k_a, dk_a, ddk_a, k_b, dk_b, ddk_b].
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal, Optional, Union
 
 import numpy as np
 from numba import njit
 from pydantic import Field
 
 from tvblf_cli.scenario.types import JointVector, NonNegJointVector, PosJointVector, StrictModel, joint_array
+from tvblf_cli.tasks.task_envelope import TaskEnvelope
+
+TASK_FIELD_TEXT = ("A region around the desired flange path (tube of radius r(t), or box), checked from the log and "
+                   "reported as task/margin whatever the law constrains (tasks/task_envelope.py); none by default")
 
 AFFINE = 0
 FUNNEL = 1
@@ -33,6 +37,7 @@ class AffineEnvelope(StrictModel):
     lambda_d: JointVector = Field(
         default=0.0, description="The article's undefined lambda_d, taken as a constant (rad); see docs/paper.md"
     )
+    task: Optional[TaskEnvelope] = Field(default=None, description=TASK_FIELD_TEXT)
 
 
 class FunnelEdge(StrictModel):
@@ -47,6 +52,7 @@ class FunnelEnvelope(StrictModel):
     kind: Literal["funnel"] = "funnel"
     below: FunnelEdge
     above: FunnelEdge
+    task: Optional[TaskEnvelope] = Field(default=None, description=TASK_FIELD_TEXT)
 
 
 EnvelopeSpec = Annotated[Union[AffineEnvelope, FunnelEnvelope], Field(discriminator="kind")]
