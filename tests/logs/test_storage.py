@@ -68,7 +68,14 @@ def test_deflate_is_lossless_and_standard(tmp_path, plain):
         plist = ds.id.get_create_plist()
         ids = [plist.get_filter(i)[0] for i in range(plist.get_nfilters())]
         assert ids == [h5py.h5z.FILTER_SHUFFLE, h5py.h5z.FILTER_DEFLATE]  # HDF5's built-in filters 2 and 1
-    assert packed.stat().st_size < 0.65 * plain.stat().st_size
+    # The log less its task/ group (the flange's pose, computed after the run: smooth full-mantissa data that deflate
+    # shrinks far less, held below to being compressed at all) is as much smaller as before the group existed
+    def task_bytes(path):
+        with h5py.File(path, "r") as f:
+            return sum(f[n].id.get_storage_size() for n in _datasets(path) if n.startswith("task/"))
+
+    assert packed.stat().st_size - task_bytes(packed) < 0.65 * (plain.stat().st_size - task_bytes(plain))
+    assert task_bytes(packed) < 0.95 * task_bytes(plain)
 
 
 def test_float32_all_halves_the_log_and_rounds_to_nearest(tmp_path, plain):
@@ -80,11 +87,16 @@ def test_float32_all_halves_the_log_and_rounds_to_nearest(tmp_path, plain):
         if name == "time":
             continue
         assert got[name].dtype == np.float32, name
+        if name.startswith("task/"):  # computed after the run from the logged (here float32) joint positions
+            scale = max(1.0, float(np.abs(want[name]).max()))
+            np.testing.assert_allclose(got[name], want[name], rtol=0, atol=1e-5 * scale, err_msg=name)
+            continue
         np.testing.assert_array_equal(got[name], want[name].astype(np.float32), err_msg=name)
     # half of every value's 8 bytes saved, time's excepted; the file's constant part (metadata, attributes) stays
     rows = len(want["time"])
     saved = sum(a.nbytes for name, a in want.items() if name != "time") / 2
-    assert plain.stat().st_size - single.stat().st_size == pytest.approx(saved, rel=0.01)
+    # (to within 1 % or a few of HDF5's 2 KiB metadata blocks, which land differently among datasets of other sizes)
+    assert plain.stat().st_size - single.stat().st_size == pytest.approx(saved, rel=0.01, abs=8192)
     assert saved / (rows * sum(a.itemsize * a[0].size for a in want.values())) > 0.49
     log = read_log(single)  # tvblf's reader widens exactly
     assert log["state/q"].dtype == np.float64

@@ -225,9 +225,11 @@ class LogWriter:
         """A dataset computed from the logged rows after :meth:`end_rows` (with this writer's compression)."""
         if not getattr(self, "_ended", False):
             raise ValueError("LogWriter.create_derived: call end_rows() first (rows still streaming)")
-        filters = {"shuffle": True, "compression": "gzip", "compression_opts": DEFLATE_LEVEL} if self._deflate else {}
-        if self._deflate and shape[0] == 0:
-            filters = {}
+        filters: dict[str, Any] = {}
+        if shape[0] > 0:  # the streamed datasets' chunk rows (and filters): the file's layout is theirs
+            filters["chunks"] = (min(self.chunk_rows, shape[0]), *shape[1:])
+            if self._deflate:
+                filters.update(shuffle=True, compression="gzip", compression_opts=DEFLATE_LEVEL)
         ds = self._file.create_dataset(name, shape=shape, dtype="f4" if float32 else "f8", **filters)
         ds.attrs["units"] = units
         return ds
