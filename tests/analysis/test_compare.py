@@ -48,8 +48,11 @@ def test_compare_fig1_2_3_prints_the_table_and_writes_json_and_csv(paper_logs, r
     assert all(v == 1.0 for v in data["runs"][0]["ratio_to_baseline"]["rms_e1"])
     with cs.open() as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 3 * len(metrics.METRICS) * 7
-    assert {r["metric"] for r in rows} == set(metrics.METRICS)
+    joint_rows = [r for r in rows if r["joint"] != "flange"]  # the flange's metrics: one row per run and metric
+    assert len(joint_rows) == 3 * len(metrics.METRICS) * 7
+    assert {r["metric"] for r in joint_rows} == set(metrics.METRICS)
+    assert len(rows) - len(joint_rows) == 3 * len(metrics.TASK_METRICS)
+    assert {r["metric"] for r in rows if r["joint"] == "flange"} == set(metrics.TASK_METRICS)
 
 
 def test_different_durations_are_compared_on_the_common_span(paper_logs, tmp_path):

@@ -150,3 +150,17 @@ def test_task_space_law_example_tracks_the_circle(tmp_path):
         assert f["task/position_error"][:].max() < 1e-4
         assert f["task/margin"][:].min() > 0
         assert json.loads(f.attrs["joint_names"]) if isinstance(f.attrs["joint_names"], str) else True
+
+
+def test_ik_is_reported_in_the_log_and_claims_read_task_metrics(logs):
+    from tvblf_cli.analysis.claims import Window
+    from tvblf_cli.experiments.reproduce import _metric_lookup
+    from tvblf_cli.logs import read_log
+
+    log = read_log(logs[1])
+    assert log.attrs["ik_instants"] == 301 and log.attrs["ik_max_position_error"] < 1e-10
+    assert 0 < log.attrs["ik_seconds"] < 60
+    assert "ik_seconds" not in read_log(logs[0]).attrs  # a joint reference has no conversion
+    metric_of = _metric_lookup({"circle": log})
+    value = metric_of("circle", "min_task_margin", Window(start=0.0))
+    assert value.shape == (1,) and value[0] == pytest.approx(log["task/margin"].min())

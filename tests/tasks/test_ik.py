@@ -261,3 +261,16 @@ def test_plane_axes_are_orthonormal_and_right_handed():
         M = np.stack([a, b, n])
         np.testing.assert_allclose(M @ M.T, np.eye(3), atol=1e-15)
         assert np.linalg.det(M) > 0
+
+
+def test_validate_prints_the_conversion(tmp_path, run_cli):
+    import yaml
+
+    body = {"name": "line", "duration": 0.3, "robot": {"model": "iiwa14"},
+            "trajectory": {"kind": "cartesian", "posture": IIWA, "path": {
+                "kind": "line", "start": [0.6, 0.0, 0.55], "end": [0.62, 0.05, 0.55], "duration": 0.3}},
+            "controller": {"kind": "pd", "kp": 100.0, "kd": 20.0}}
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump(body))
+    res = run_cli("validate", "line.yaml")
+    assert res.returncode == 0, res.stderr
+    assert "# inverse kinematics: 301 control instants in" in res.stdout

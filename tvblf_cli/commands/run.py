@@ -127,6 +127,10 @@ def _print_summary(watch: "SummaryWatch") -> None:
     plain = {"soft_wrap": True, "markup": False, "highlight": False}
     console.print(f"log: {path}  ({summary.rows} rows, t = 0..{summary.t_last:g} s, wall {result.wall_time_s:.2f} s)",
                   **plain)
+    if "ik_seconds" in attrs:  # a Cartesian path, converted before the run (docs/tasks.md)
+        console.print(f"inverse kinematics: {attrs['ik_instants']} control instants in {attrs['ik_seconds']:.2f} s; "
+                      f"flange within {attrs['ik_max_position_error']:.1e} m and "
+                      f"{attrs['ik_max_orientation_error']:.1e} rad of the path", **plain)
     if result.reason:
         console.print(f"reason: {result.reason}", **plain)
 
@@ -183,6 +187,11 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
 
     for line in validate_notes(loaded.scenario):  # generated network layouts, as YAML comments
         typer.echo(f"# {line}")
+    ik_result = getattr(loaded.scenario.trajectory, "_ik", None)
+    if ik_result is not None:  # a Cartesian path, converted when the scenario was fitted to its arm
+        from tvblf_cli.tasks.ik import describe
+
+        typer.echo(f"# {describe(ik_result[0])}")
 
 
 def reference_warnings(loaded: Any) -> list[str]:

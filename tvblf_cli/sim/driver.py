@@ -448,6 +448,13 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                              mujoco_warning_count=mj_warnings.count, torque_limits=plant.tau_limit,
                              w_bar=plant.w_bar, armature=plant.model.dof_armature[: plant.n].copy(),
                              disturbance_windows=plant.disturbances.attrs["windows"])
+                ik_result = getattr(loaded.scenario.trajectory, "_ik", None)
+                if ik_result is not None:  # a Cartesian path: how its conversion went (docs/tasks.md)
+                    r = ik_result[0]
+                    attrs.update(ik_seconds=r.seconds, ik_instants=len(r.times),
+                                 ik_max_position_error=r.max_position_error,
+                                 ik_max_orientation_error=r.max_orientation_error,
+                                 ik_min_singular_value=r.min_singular_value)
                 writer.set_attrs(attrs)
                 writer.file.require_group("controller")
                 controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
@@ -456,8 +463,10 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 writer.set_attrs(disturbances.describe(_with_rope_length(plant.disturbances)), where="disturbance")
                 writer.end_rows()
                 task_env = getattr(loaded.scenario.envelope, "task", None)
+                task_started = time.perf_counter()
                 task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all",
                                margin=None if task_env is None else partial(task_envelope.margin, task_env))
+                writer.set_attrs({"task_log_seconds": time.perf_counter() - task_started})
                 logged = writer.rows
                 path = writer.finish()
             except OSError as exc:

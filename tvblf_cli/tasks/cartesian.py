@@ -31,9 +31,10 @@ import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
 
 from tvblf_cli.scenario.types import JointVector, StrictModel
+from tvblf_cli.tasks import ppoly
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-PPOLY = 1
+PPOLY = ppoly.KIND
 """tasks.reference.PPOLY (reference imports this module for its union, so the code is repeated here; reference
 asserts they agree)."""
 

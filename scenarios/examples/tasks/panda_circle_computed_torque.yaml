@@ -15,3 +15,6 @@ controller:
   kp: 400.0                  # 1/s^2: (20 rad/s)^2
   kd: 40.0                   # 1/s: critically damped
   model_error: {mass_scale: 1.0, armature: plant}
+envelope:
+  kind: affine
+  task: {kind: tube, radius: 0.005}

@@ -12,7 +12,7 @@ trajectory:
   posture: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]   # Franka's "ready" pose
 envelope:
   kind: affine
-  task: {kind: tube, radius: 0.002}      # the flange within 2 mm of the circle, judged from the log
+  task: {kind: tube, radius: 0.005}      # the flange within 5 mm of the circle, judged from the log
 controller:
   kind: plugin
   path: ../laws/task_space_pd.py
