@@ -249,14 +249,12 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
     joint range left."""
     started = _time.perf_counter()
     flange = _Flange(robot, arm)
-    pin = flange.pin
     n = arm.n
     posture = np.asarray(posture, dtype=np.float64)
     _, R_posture = flange.pose(posture)
     orient = holds_orientation(spec, n)
     path = sample_path(spec, times, R_posture, n)
     rows = slice(0, 6) if orient else slice(0, 3)
-    m = 6 if orient else 3
     rank = structural_rank(flange, rows, posture)
     if orient and rank < 6:
         raise ScenarioError(f"{where}.orientation: {arm.label} can turn its flange in only {rank} independent "
