@@ -23,6 +23,9 @@ UNITS = {
     "disturbance/tau_ext": "N m", "controller/alpha": "rad/s", "controller/dalpha": "rad/s^2",
     "controller/e2": "rad/s", "controller/barrier": "1/rad", "controller/s": "1/s", "controller/dq_gain": "N m s/rad",
     "controller/w_norm": "rad/s^2", "controller/h_max": "1",
+    # the flange's pose, computed after the loop (docs/log-format.md; sim/task_log.py)
+    "task/flange_pos": "m", "task/flange_pos_d": "m", "task/flange_quat": "1", "task/flange_quat_d": "1",
+    "task/position_error": "m", "task/orientation_error": "rad",
 }
 MEASURED_UNITS = {"measured/q": "rad", "measured/dq": "rad/s", "measured/ddq": "rad/s^2"}
 
