@@ -114,7 +114,7 @@ def _end_not_at_rest(scenario: Any, n: int) -> str | None:
     if not end < scenario.duration:
         return None
     q, dq, ddq, _ = ppoly.sample(P, np.array([end]))
-    if np.abs(dq).max() > 1e-9 or np.abs(ddq).max() > 1e-9:
+    if np.abs(dq).max() > 1e-4 or np.abs(ddq).max() > 1e-3:  # rad/s, rad/s^2: a recording's end is never 0
         return (f"trajectory: the reference ends at t = {end:.6g} s moving (|dq| up to {np.abs(dq).max():.3g}) and "
                 f"then holds its last point until duration = {scenario.duration:g} s: a step in velocity")
     return None
