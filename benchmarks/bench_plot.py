@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -44,21 +45,30 @@ def make_log(out: Path) -> Path:
     return log
 
 
-def time_plot(code: Path, log: Path, extra: list[str]) -> float:
+def _cpu() -> float:
+    """CPU seconds (user + system) of the waited-for children so far: a worker process's count once joined."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def time_plot(code: Path, log: Path, extra: list[str]) -> tuple[float, float]:
+    """(wall s, CPU s of the command and its workers)."""
     with tempfile.TemporaryDirectory() as tmp:
+        cpu = _cpu()
         started = time.perf_counter()
         subprocess.run([sys.executable, "-m", "tvblf_cli", "plot", str(log), "--out", tmp, *extra], env=_env(code),
                        check=True, stdout=subprocess.DEVNULL)
-        return time.perf_counter() - started
+        return time.perf_counter() - started, _cpu() - cpu
 
 
-def time_floor(floor: Path) -> tuple[float, float]:
-    """(the seconds the floor prints, its whole wall time with the interpreter and imports)."""
+def time_floor(floor: Path) -> tuple[float, float, float]:
+    """(the seconds the floor prints, its whole wall time with the interpreter and imports, its CPU s)."""
     with tempfile.TemporaryDirectory() as tmp:
+        cpu = _cpu()
         started = time.perf_counter()
         out = subprocess.run([sys.executable, str(floor), str(N_FIGURES), str(N_POINTS), tmp], check=True,
                              capture_output=True, text=True).stdout
-        return float(out.split()[-1]), time.perf_counter() - started
+        return float(out.split()[-1]), time.perf_counter() - started, _cpu() - cpu
 
 
 def main() -> None:
@@ -74,26 +84,36 @@ def main() -> None:
     log = args.log or make_log(ROOT / "outputs" / "bench")
     trees = [ROOT, *args.code]
     plot: dict[Path, list[float]] = {t: [] for t in trees}
+    plot_cpu: dict[Path, list[float]] = {t: [] for t in trees}
     floor_printed: list[float] = []
     floor_wall: list[float] = []
+    floor_cpu: list[float] = []
     load_before = os.getloadavg()
     for r in range(args.rounds):
         for tree in trees:
-            plot[tree].append(time_plot(tree, log, args.plot_args.split()))
-        printed, wall = time_floor(args.floor)
+            wall, cpu = time_plot(tree, log, args.plot_args.split())
+            plot[tree].append(wall)
+            plot_cpu[tree].append(cpu)
+        printed, wall, cpu = time_floor(args.floor)
         floor_printed.append(printed)
         floor_wall.append(wall)
-        print(f"round {r + 1}: " + "  ".join(f"{t.name}: {plot[t][-1]:.2f} s" for t in trees)
-              + f"  floor: {printed:.2f} s printed, {wall:.2f} s wall  (load {os.getloadavg()[0]:.2f})", flush=True)
+        floor_cpu.append(cpu)
+        print(f"round {r + 1}: " + "  ".join(f"{t.name}: {plot[t][-1]:.2f} s ({plot_cpu[t][-1]:.2f} s CPU)"
+                                             for t in trees)
+              + f"  floor: {printed:.2f} s printed, {wall:.2f} s wall ({cpu:.2f} s CPU)  "
+                f"(load {os.getloadavg()[0]:.2f})", flush=True)
     load_after = os.getloadavg()
     med_floor = statistics.median(floor_printed)
     print(f"\nmedians over {args.rounds} interleaved rounds, {os.cpu_count()} cores, load average "
           f"{load_before[0]:.2f} before, {load_after[0]:.2f} after:")
     print(f"  floor (plot_floor.py {N_FIGURES} {N_POINTS}): {med_floor:.2f} s printed, "
-          f"{statistics.median(floor_wall):.2f} s wall")
+          f"{statistics.median(floor_wall):.2f} s wall, {statistics.median(floor_cpu):.2f} s CPU")
     for tree in trees:
         med = statistics.median(plot[tree])
-        print(f"  tvblf plot ({tree}): {med:.2f} s wall = {med / med_floor:.2f} x the floor's printed time")
+        ratios = [p / f for p, f in zip(plot[tree], floor_printed)]
+        print(f"  tvblf plot ({tree}): {med:.2f} s wall = {med / med_floor:.2f} x the floor's printed time "
+              f"(per round: {', '.join(f'{x:.2f}' for x in ratios)}; median {statistics.median(ratios):.2f}); "
+              f"{statistics.median(plot_cpu[tree]):.2f} s CPU")
 
 
 if __name__ == "__main__":

@@ -124,3 +124,20 @@ def test_a_study_file_draws_its_own_figure_sets_and_a_summary_table(tmp_path):
     data = json.loads((tmp_path / "out" / "claims.json").read_text())
     row = data["summary"]["rows"]["a"]
     assert row["min_margin"] > 2.0 and 0 < row["max_band_use"] < 0.01  # the article's wide envelope, from the log
+
+
+def test_runs_in_parallel_give_the_verdicts_values_and_order_of_runs_one_by_one(tmp_path):
+    """The runs are independent: run in worker processes (one per core, the dearest first) they measure exactly what
+    they measure one after another, and the report lists them in the claims file's order."""
+    claims = _claims(tmp_path, "not_reproduced")
+    spec = yaml.safe_load(claims.read_text())
+    spec["runs"] = {"b": spec["runs"]["b"], "a": spec["runs"]["a"]}  # the cheaper run first in the file
+    claims.write_text(yaml.safe_dump(spec, sort_keys=False))
+    one = reproduce(tmp_path / "one", quick=True, claims_file=claims, figures=False, jobs=1)
+    two = reproduce(tmp_path / "two", quick=True, claims_file=claims, figures=False, jobs=2)
+    assert list(one.runs) == list(two.runs) == ["b", "a"]
+    strip = lambda path: [{k: v for k, v in c.items()} for c in json.loads(path.read_text())["claims"]]  # noqa: E731
+    assert strip(tmp_path / "one" / "claims.json") == strip(tmp_path / "two" / "claims.json")
+    table = lambda path: [line.split("|")[1:5] for line in path.read_text().splitlines()  # noqa: E731
+                          if line.startswith("| a ") or line.startswith("| b ")]
+    assert table(tmp_path / "one" / "report.md") == table(tmp_path / "two" / "report.md")

@@ -185,7 +185,7 @@ def test_sweep_histograms_count_whole_runs_with_units(tmp_path):
              "metrics": {"rms_e1": [0.001 * (1 + (i % 5))] * 7, "max_band_use": [0.5] * 7}} for i in range(9)]
     axes = [{"key": "robot.payload", "kind": "random", "spec": "uniform(0, 1)", "values": None}]
     data = SweepData(tmp_path, axes, ["rms_e1", "max_band_use"], [f"joint{i + 1}" for i in range(7)], runs)
-    for metric, unit in (("rms_e1", "[rad]"), ("max_band_use", "[1]")):
+    for metric, unit in (("rms_e1", "[mrad]"), ("max_band_use", "[1]")):  # rad below 1: in mrad, as run figures
         fig = monte_carlo_figure(data, metric)
         hist = fig.axes[0]
         fig.canvas.draw()

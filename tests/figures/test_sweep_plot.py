@@ -95,7 +95,8 @@ def test_monte_carlo_histogram_counts_every_completed_sample():
     y = np.asarray(dots.get_ydata(), dtype=float)
     ok = ~np.isnan(y)
     assert ok.sum() == len(completed) == 38
-    np.testing.assert_array_equal(y[ok], x[ok] / 1000)
+    np.testing.assert_array_equal(y[ok], (x[ok] / 1000) * 1e3)  # rad below 1: drawn in mrad, as it says
+    assert scatter_ax.get_ylabel().endswith("[mrad]") and hist_ax.get_xlabel().endswith("[mrad]")
     assert [name for name, _ in sweep_figures(data)] == ["mc_rms_e1"]
 
 

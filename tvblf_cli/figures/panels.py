@@ -337,13 +337,16 @@ def _fit_notes(fig: "Figure") -> None:
 
 def layout_once(fig: "Figure") -> None:
     """Run the figure's constrained layout now and freeze its result: later draws (saving, in every format) place
-    nothing again. Without this, matplotlib lays the figure out anew at every draw."""
+    nothing again. Without this, matplotlib lays the figure out anew at every draw, and savefig draws a figure that
+    has any layout engine twice (once, not rendered, to lay it out): no engine at all is left."""
     from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     engine = fig.get_layout_engine()
     if isinstance(engine, ConstrainedLayoutEngine):
         engine.execute(fig)
-        fig.set_layout_engine("none")
+        fig.set_layout_engine(None)
+        if fig.get_layout_engine() is not None:  # an rc asking for a layout: no placeholder either
+            fig._layout_engine = None  # type: ignore[attr-defined]
 
 
 def _check_joints(runs: Sequence[RunData]) -> int:

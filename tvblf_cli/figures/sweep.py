@@ -99,12 +99,23 @@ def _unit(metric: str) -> str:
         return ""
 
 
-def metric_label(metric: str, worst: bool = True) -> str:
+def metric_label(metric: str, worst: bool = True, unit: str | None = None) -> str:
+    """'rms_e1, max over joints [rad]'; ``unit`` replaces the metric's own (a scaled axis: 'mrad')."""
     from tvblf_cli.experiments.sweep import summary_stat
 
-    unit = _unit(metric)
+    unit = _unit(metric) if unit is None else unit
     which = f", {summary_stat(metric)} over joints" if worst else ""
     return f"{metric}{which}" + (f" [{unit}]" if unit else "")  # [1]: dimensionless, said as such
+
+
+def _milli(metric: str, values: np.ndarray) -> tuple[float, str]:
+    """(factor, unit): an angle metric whose every value is below 1 is drawn in milli-units, as the run figures do
+    (no '1e-3' multiplier over the axis)."""
+    unit = _unit(metric)
+    finite = np.abs(values[np.isfinite(values)])
+    if unit.startswith("rad") and finite.size and 0.0 < finite.max() < 1.0:
+        return 1e3, "m" + unit
+    return 1.0, unit
 
 
 def _ok(run: dict[str, Any]) -> bool:
@@ -387,32 +398,34 @@ def monte_carlo_figure(data: SweepData, metric: str) -> "Figure":
     panels = fig.subplots(1, 1 + len(rand), squeeze=False)[0]
     hist = panels[0]
     all_vals = np.array([worst_value(r, metric) for r in data.runs])
+    scale, unit = _milli(metric, all_vals)
+    all_vals = all_vals * scale
     finite = all_vals[np.isfinite(all_vals)]
     if finite.size:
         lo, hi = float(finite.min()), float(finite.max())
         bins = np.linspace(lo, hi if hi > lo else lo + 1e-12 + abs(lo) * 1e-9, min(30, max(5, finite.size // 3)) + 1)
         for g, (label, runs) in enumerate(groups.items()):
-            vals = np.array([worst_value(r, metric) for r in runs])
+            vals = np.array([worst_value(r, metric) for r in runs]) * scale
             vals = vals[np.isfinite(vals)]
             hist.hist(vals, bins=bins, histtype="step" if len(groups) > 1 else "stepfilled", lw=1.2,
                       color=JOINT_COLORS[g % len(JOINT_COLORS)], alpha=1.0 if len(groups) > 1 else 0.7,
                       label=f"{label} (n={vals.size})")
         hist.legend(loc="best")
-    hist.set_xlabel(metric_label(metric))
+    hist.set_xlabel(metric_label(metric, unit=unit))
     hist.set_ylabel("runs [count]")
     from matplotlib.ticker import MaxNLocator
 
     hist.yaxis.set_major_locator(MaxNLocator(integer=True))  # a number of runs is whole
     for ax, axis in zip(panels[1:], rand):
         for g, runs in enumerate(groups.values()):
-            ax.plot([r["values"][axis["key"]] for r in runs], [worst_value(r, metric) for r in runs],
+            ax.plot([r["values"][axis["key"]] for r in runs], [worst_value(r, metric) * scale for r in runs],
                     linestyle="none", marker=".", ms=4, color=JOINT_COLORS[g % len(JOINT_COLORS)])
         bad = [r["values"][axis["key"]] for r in data.runs if not _ok(r)]
         if bad:
             ax.plot(bad, np.zeros(len(bad)), linestyle="none", marker="x", color=FAIL_COLOR, ms=6,
                     transform=ax.get_xaxis_transform(), clip_on=False)
         ax.set_xlabel(f"{axis['key']} ~ {axis['spec'].split('(')[0]}")
-        ax.set_ylabel(metric_label(metric))
+        ax.set_ylabel(metric_label(metric, unit=unit))
     _title(fig, data, f"{metric} over {len(data.runs)} Monte Carlo runs")
     return fig
 
