@@ -78,3 +78,19 @@ def test_each_kind_runs_and_the_loop_logs_the_reference_the_python_side_samples(
     for a, b in zip(logged, sample(spec, t, n=2)[:3]):
         np.testing.assert_array_equal(a, b)
     assert err_max < 1e-3  # computed torque on a perfect model follows it
+
+
+@pytest.mark.parametrize("arm, trajectory, refused", [
+    ("planar2", {"kind": "waypoints", "points": [[0.0, 0.0], [0.5, -0.4]], "velocity_limit": 1.0}, None),
+    ("panda", {"kind": "fourier", "base_frequency": 1.0, "a": [[0.2]]}, "joint4"),  # q4 = 0 is outside [-3.07, -0.07]
+    ("panda", {"kind": "fourier", "base_frequency": 1.0, "a": [[0.2]], "offset": [0, 0, 0, -1.5, 0, 1.5, 0]}, None),
+])
+def test_the_built_in_arms(write_scenario, monkeypatch, capsys, arm, trajectory, refused):
+    path = write_scenario({"name": "case", "duration": 1.0, "robot": {"model": arm}, "trajectory": trajectory,
+                           "controller": {"kind": "computed_torque", "kp": 400.0, "kd": 40.0}}, extends_article=False)
+    code, out, err = cli_in_process(monkeypatch, capsys, "validate", path)
+    if refused:
+        assert code == 2 and f"the reference takes {refused} to" in err
+    else:
+        assert code == 0, err
+        assert "# reference along the run, per joint" in out

@@ -18,6 +18,9 @@ from tvblf_cli.tasks import reference
 MAX_RANGE_SAMPLES = 200_001
 """Times the range check visits: every control instant up to this many, else an even grid this fine (plus 0 and
 the end)."""
+CHUNK = 20_000
+"""Instants sampled at a time: the checks' memory stays ~4 MB whatever the run's duration (a 3600 s run at 1 kHz
+sampled at once held 45 MB per pass)."""
 MAX_TORQUE_SAMPLES = 4001
 """Inverse-dynamics evaluations along the reference (a few microseconds each in MuJoCo)."""
 
@@ -31,15 +34,19 @@ def control_times(scenario: Any, cap: int) -> np.ndarray:
     return np.linspace(0.0, scenario.duration, cap)
 
 
+def _chunks(times: np.ndarray) -> Any:
+    for a in range(0, len(times), CHUNK):
+        yield times[a:a + CHUNK]
+
+
 def check_ranges(scenario: Any, ranges: np.ndarray, joint_names: tuple[str, ...]) -> None:
     """Refuse a reference that takes a joint outside the arm's range at any control instant."""
     n = ranges.shape[0]
-    times = control_times(scenario, MAX_RANGE_SAMPLES)
-    qd = reference.sample(scenario.trajectory, times, n)[0]
-    low = qd < ranges[:, 0]
-    high = qd > ranges[:, 1]
-    bad = np.argwhere(low | high)
-    if bad.size:
+    for times in _chunks(control_times(scenario, MAX_RANGE_SAMPLES)):
+        qd = reference.sample(scenario.trajectory, times, n)[0]
+        bad = np.argwhere((qd < ranges[:, 0]) | (qd > ranges[:, 1]))
+        if not bad.size:
+            continue
         k = int(bad[0, 0])
         j = int(bad[0, 1])
         raise ScenarioError(
@@ -79,20 +86,30 @@ def reference_load(scenario: Any, model: Any, tau_limit: np.ndarray, joint_names
     import mujoco
 
     n = len(joint_names)
-    times = control_times(scenario, MAX_RANGE_SAMPLES)
-    qd, dqd, ddqd, _ = reference.sample(scenario.trajectory, times, n)
-    pick = np.unique(np.r_[np.linspace(0, len(times) - 1, min(len(times), MAX_TORQUE_SAMPLES)).astype(int),
-                           np.abs(ddqd).argmax(axis=0), np.abs(dqd).argmax(axis=0)])
+    all_times = control_times(scenario, MAX_RANGE_SAMPLES)
+    even = all_times[np.linspace(0, len(all_times) - 1, min(len(all_times), MAX_TORQUE_SAMPLES)).astype(int)]
+    q_min, q_max = np.full(n, np.inf), np.full(n, -np.inf)
+    peak_dq, peak_ddq = np.zeros(n), np.zeros(n)
+    t_dq, t_ddq = np.zeros(n), np.zeros(n)
+    for times in _chunks(all_times):  # the peaks by chunk, each joint's time of peak velocity and acceleration kept
+        qd, dqd, ddqd, _ = reference.sample(scenario.trajectory, times, n)
+        q_min, q_max = np.minimum(q_min, qd.min(axis=0)), np.maximum(q_max, qd.max(axis=0))
+        for peak, when, block in ((peak_dq, t_dq, np.abs(dqd)), (peak_ddq, t_ddq, np.abs(ddqd))):
+            k = block.argmax(axis=0)
+            better = block[k, np.arange(n)] > peak
+            peak[better] = block[k, np.arange(n)][better]
+            when[better] = times[k][better]
+    pick = np.unique(np.r_[even, t_dq, t_ddq])
+    qd, dqd, ddqd, _ = reference.sample(scenario.trajectory, pick, n)
     data = mujoco.MjData(model)
     tau = np.zeros(n)
-    for k in pick:
+    for k in range(len(pick)):
         data.qpos[:n] = qd[k]
         data.qvel[:n] = dqd[k]
         data.qacc[:n] = ddqd[k]
         mujoco.mj_inverse(model, data)
         tau = np.maximum(tau, np.abs(data.qfrc_inverse[:n]))
-    load = ReferenceLoad(joint_names, qd.min(axis=0), qd.max(axis=0), np.abs(dqd).max(axis=0),
-                         np.abs(ddqd).max(axis=0), tau, np.asarray(tau_limit, dtype=np.float64))
+    load = ReferenceLoad(joint_names, q_min, q_max, peak_dq, peak_ddq, tau, np.asarray(tau_limit, dtype=np.float64))
     for j in np.flatnonzero(tau > load.tau_limit):
         load.warnings.append(f"trajectory: following the reference exactly needs up to {tau[j]:.4g} on "
                              f"{joint_names[j]}, beyond its torque limit {load.tau_limit[j]:.4g}: the drive will "
