@@ -93,6 +93,9 @@ def main() -> None:
     except typer.Abort:
         _err("aborted")
         sys.exit(130)
+    except KeyboardInterrupt:  # Ctrl-C outside a run's own handling (loading, reading, drawing): a line, not 130 alone
+        _err("interrupted by SIGINT (Ctrl-C); the command did not finish")
+        sys.exit(130)
     except Exception as exc:  # usage errors from click (vendored by recent typer as typer._click)
         if _is_click_error(exc):
             exc.show()  # type: ignore[attr-defined]

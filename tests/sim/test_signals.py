@@ -89,11 +89,14 @@ def test_signal_writes_interrupted_log(tmp_path, signum, code):
     assert log.status == "interrupted"
     assert log.attrs["status_reason"].startswith(f"{signum.name} at t = ")
     steps = log.attrs["steps"]
-    assert 0 < steps < 3_600_000  # stopped before the end
+    # stopped before the end (at step 0 when the signal came while the loop was still being compiled: the loop reads
+    # the stop flag before its first step)
+    assert 0 <= steps < 3_600_000
     # The log ends where the run stopped: the last row is the last logged step before `steps`.
     assert log.attrs["status_time"] == pytest.approx(steps * 0.001, abs=1e-9)
     assert len(log.time) == -(-steps // 10)
-    assert log.time[-1] == pytest.approx((len(log.time) - 1) * 0.01, abs=1e-9)
+    if len(log.time):
+        assert log.time[-1] == pytest.approx((len(log.time) - 1) * 0.01, abs=1e-9)
     for name, arr in log.data.items():
         assert len(arr) == len(log.time), name
         assert np.all(np.isfinite(arr)), name

@@ -60,7 +60,11 @@ def run(
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.sim.driver import run as run_scenario
 
-    loaded = load_scenario(scenario, overrides or [])
+    try:
+        loaded = load_scenario(scenario, overrides or [])
+    except KeyboardInterrupt:  # Ctrl-C while the scenario (and its arm file) is read
+        raise Interrupted(f"{scenario}: interrupted while the scenario was loaded; nothing was written",
+                          signal.SIGINT) from None
     for line in reference_warnings(loaded):
         typer.echo(f"warning: {line}", err=True)
     update, close = _progress_callback(loaded.scenario.name)
@@ -163,15 +167,26 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.sim.driver import build_plant
 
-    from tvblf_cli.errors import ScenarioError
+    from tvblf_cli.errors import Interrupted, ScenarioError
+    from tvblf_cli.laws.source import exits_refused
 
     from tvblf_cli.robots.check import summary
 
-    loaded = load_scenario(scenario, overrides or [])
+    import signal
+
     try:
-        plant = build_plant(loaded.scenario, loaded.arm)  # envelope, ranges and the initial state are checked here
+        loaded = load_scenario(scenario, overrides or [])
+    except KeyboardInterrupt:
+        raise Interrupted(f"{scenario}: interrupted while the scenario was loaded; nothing was written",
+                          signal.SIGINT) from None
+    try:
+        with exits_refused():  # the law's import and hooks run here: os._exit is one line, not a silent end
+            plant = build_plant(loaded.scenario, loaded.arm)  # envelope, ranges and the initial state are checked here
     except ScenarioError as exc:
         raise ScenarioError(f"{loaded.path}: {exc}") from None
+    except KeyboardInterrupt:
+        raise Interrupted(f"{loaded.path}: interrupted while the scenario was checked; nothing was written",
+                          signal.SIGINT) from None
     typer.echo(loaded.resolved_yaml(), nl=False)
     from tvblf_cli.sim.reference_check import reference_load
 

@@ -20,6 +20,8 @@ from numba.extending import intrinsic
 OK = 0
 RAISED = 1
 BAD_RETURN = 2
+STOPPED = 3
+"""A plain-Python law interrupted by SIGINT/SIGTERM inside control (the driver's handler raised in it)."""
 
 # Fixed slots of the context array.
 (C_N, C_SCAL, C_Q, C_DQ, C_DDQ, C_QD, C_DQD, C_DDQD, C_ENV, C_LOWER, C_UPPER, C_TAU, C_NHAT, C_AUX,

@@ -118,13 +118,19 @@ def call_hook(fn: Any, label: str, hook: str, **available: Any) -> Any:
     if unknown:
         raise LawError(f"{label}: {hook}() has an argument '{unknown[0]}' that tvblf does not pass; allowed: "
                        f"{', '.join(available)}")
+    from tvblf_cli.laws.source import exit_text, interrupted_in, one_line
+
     try:
         return fn(**{nm: available[nm] for nm in names})
     except LawError:
         raise
-    except Exception as exc:  # noqa: BLE001
-        raise LawError(f"{label}: {hook}() raised {type(exc).__name__}: "
-                       f"{' '.join(str(exc).split())}") from None
+    except KeyboardInterrupt:
+        raise interrupted_in(label, f"running its {hook}()") from None
+    except BaseException as exc:  # noqa: BLE001 (sys.exit and os._exit too: one line, exit 2)
+        exited = exit_text(exc)
+        if exited is not None:
+            raise LawError(f"{label}: {hook}() {exited}; a hook must return, not end the process") from None
+        raise LawError(f"{label}: {hook}() raised {one_line(exc)}") from None
 
 
 def _signals(source: LawSource) -> tuple[tuple[str, ...], tuple[str, ...]]:

@@ -98,6 +98,22 @@ def argument_names(source: LawSource) -> list[str]:
 _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64)
 
 
+class LawInterrupted(BaseException):
+    """Raised by the run's signal handler inside a plain-Python law's control (tvblf_cli/sim/stop.py): a
+    BaseException, so that a law's ``except Exception`` does not swallow it."""
+
+
+def inside_python_law(frame: Any) -> bool:
+    """Whether ``frame`` runs inside a plain-Python law's callback (the ``entry`` below), e.g. in its control."""
+    here = __file__
+    while frame is not None:
+        code = frame.f_code
+        if code.co_name == "entry" and code.co_filename == here:
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _python_args(names: list[str], buf: LawBuffers, n: int, params: Any, state: Any, model: Any,
                  signals: Any) -> list[Any]:
     values: dict[str, Any] = {
@@ -134,12 +150,20 @@ def bind_python(source: LawSource, names: list[str], buf: LawBuffers, n: int, pa
                                       "argument and fill it")
                     return abi.BAD_RETURN
                 return abi.OK
-            arr = np.asarray(out, dtype=np.float64)
+            arr = np.asarray(out)
+            if arr.dtype.kind not in "fiu":  # complex would lose its imaginary part, booleans become 0/1 silently
+                kind = {"c": "complex", "b": "boolean"}.get(arr.dtype.kind, f"{arr.dtype}")
+                failure["why"] = (f"control returned {kind} values ({arr.dtype}); torques are real numbers, "
+                                  f"{n} floats (one per joint)")
+                return abi.BAD_RETURN
+            arr = arr.astype(np.float64, copy=False)
             if arr.shape != (n,):
                 failure["why"] = f"control returned shape {arr.shape}; it must return {n} torques (one per joint)"
                 return abi.BAD_RETURN
             tau[:] = arr
             return abi.OK
+        except LawInterrupted:
+            return abi.STOPPED
         except BaseException as exc:  # noqa: BLE001 (reported as the law's failure, never swallowed)
             failure["why"] = _exception_text(source, exc)
             return abi.RAISED
@@ -153,12 +177,17 @@ def bind_python(source: LawSource, names: list[str], buf: LawBuffers, n: int, pa
 
 
 def _exception_text(source: LawSource, exc: BaseException) -> str:
+    from tvblf_cli.laws.source import exit_text
+
     line = None
     if source.path is not None:
         for frame in traceback.extract_tb(exc.__traceback__):
             if Path(frame.filename).resolve() == source.path:
                 line = frame.lineno
     where = f" (line {line})" if line is not None else ""
+    exited = exit_text(exc)
+    if exited is not None:
+        return f"control {exited}{where}; a law must return its torque, not end the process"
     return f"control raised {one_line(exc)}{where}"
 
 

@@ -9,18 +9,22 @@ raised while importing it).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
 import inspect
+import os
+import signal
 import sys
+import threading
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
-from tvblf_cli.errors import ScenarioError
+from tvblf_cli.errors import Interrupted, ScenarioError
 
 ENTRY_POINT_GROUP = "tvblf.controllers"
 BUILTIN_PACKAGE = "tvblf_cli.laws.builtin"
@@ -28,6 +32,54 @@ BUILTIN_PACKAGE = "tvblf_cli.laws.builtin"
 
 class LawError(ScenarioError):
     """A law file or module that cannot be used (exit 2 before the run)."""
+
+
+REAL_OS_EXIT = os._exit
+"""The real ``os._exit``, for tvblf's own emergency stop while :func:`exits_refused` has replaced it."""
+
+
+class LawCalledExit(BaseException):
+    """Raised in place of ``os._exit(code)`` called by a law (:func:`exits_refused`): the process would end at once,
+    with no message, no log and its temporary file left behind."""
+
+    def __init__(self, code: Any) -> None:
+        super().__init__(code)
+        self.code = code
+
+    def __str__(self) -> str:
+        return f"os._exit({self.code!r})"
+
+
+@contextlib.contextmanager
+def exits_refused() -> Iterator[None]:
+    """While a law's code may run (import, hooks, control) in the main thread of a tvblf command, ``os._exit``
+    raises :class:`LawCalledExit` instead of ending the process (a sweep's worker threads are left alone: the
+    replacement is process-wide, and a forked child must keep the real one)."""
+    if threading.current_thread() is not threading.main_thread() or os._exit is not REAL_OS_EXIT:
+        yield
+        return
+
+    def refuse(code: Any = 0) -> None:
+        raise LawCalledExit(code)
+
+    os._exit = refuse  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        os._exit = REAL_OS_EXIT
+
+
+def exit_text(exc: BaseException) -> str | None:
+    """'called sys.exit(3)' / 'called os._exit(0)' for the exits a law may call, else None."""
+    if isinstance(exc, SystemExit):
+        return f"called sys.exit({exc.code!r})" if exc.code is not None else "called sys.exit()"
+    if isinstance(exc, LawCalledExit):
+        return f"called os._exit({exc.code!r})"
+    return None
+
+
+def interrupted_in(label: str, what: str) -> Interrupted:
+    return Interrupted(f"{label}: interrupted (SIGINT) while {what}; nothing was written", signal.SIGINT)
 
 
 @dataclass(frozen=True)
@@ -121,8 +173,15 @@ def load_file(path: str | Path, label: str | None = None) -> LawSource:
     sys.modules[key] = module  # numba's cache re-imports a compiled function's module by name
     try:
         exec(code, module.__dict__)
-    except Exception as exc:  # the user's module raised while being imported
+    except KeyboardInterrupt:  # Ctrl-C while the law imports (or the law raised it)
         del sys.modules[key]
+        raise interrupted_in(label, "importing the law") from None
+    except BaseException as exc:  # the user's module raised (or exited) while being imported
+        del sys.modules[key]
+        exited = exit_text(exc)
+        if exited is not None:
+            raise LawError(f"{label}{_law_frame(exc, path)}: importing the law {exited}; a law file must not end "
+                           "the process") from None
         raise LawError(f"{label}{_law_frame(exc, path)}: importing the law raised {one_line(exc)}") from None
     _check_module(module, label)
     source = LawSource(module, label, "file", path.resolve(), text, sha, key)

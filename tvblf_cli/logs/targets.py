@@ -14,6 +14,34 @@ def temporary_path(final: Path) -> Path:
     return final.with_name(f".{final.name}.tmp-{os.getpid()}")
 
 
+def remove_stale_temporaries(final: Path) -> list[Path]:
+    """Delete the hidden temporary logs ``.<name>.h5.tmp-<pid>`` beside ``final`` whose process no longer exists
+    (killed, or ended by ``os._exit`` inside a law): they can never become a log. Returns what was removed."""
+    removed = []
+    prefix = f".{final.name}.tmp-"
+    try:
+        candidates = [p for p in final.parent.iterdir() if p.name.startswith(prefix)]
+    except OSError:
+        return removed
+    for path in candidates:
+        pid = path.name[len(prefix):]
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid), 0)
+            continue  # that process is alive (maybe writing this log right now)
+        except (ProcessLookupError, OverflowError):  # no such process (or no such pid at all)
+            pass
+        except PermissionError:  # another user's live process
+            continue
+        try:
+            path.unlink()
+            removed.append(path)
+        except OSError:
+            pass
+    return removed
+
+
 def check_output_target(final: Path) -> None:
     """Refuse, before any simulation starts, a target that cannot become a log file."""
     for parent in (final.parent, *final.parent.parents):

@@ -21,11 +21,14 @@ from tvblf_cli.engine import mjc
 from tvblf_cli.sim import disturbances, loop, task_log
 from tvblf_cli.sim.reference_check import check_ranges
 from tvblf_cli.tasks import envelope, reference, task_envelope
+from tvblf_cli.sim.stop import GRACE_S, RunStop
 from tvblf_cli.laws import abi
 from tvblf_cli.laws.door import Arm as LawArm, PreparedLaw, prepare_controller
 from tvblf_cli.laws.entry import LawBuffers
 from tvblf_cli.errors import Interrupted, LawFailed, OutputError, ScenarioError, SimulationDiverged
+from tvblf_cli.laws.source import REAL_OS_EXIT, exits_refused
 from tvblf_cli.logs import LogWriter, check_disk_space, check_output_target, check_writable
+from tvblf_cli.logs.targets import remove_stale_temporaries
 from tvblf_cli.logs.format import float32_datasets
 from tvblf_cli.logs.writer import RowSink
 from tvblf_cli.logs.provenance import provenance
@@ -33,7 +36,8 @@ from tvblf_cli.robots import Arm, build_mujoco, torque_limit_values
 from tvblf_cli.scenario import LoadedScenario, Scenario
 
 CHUNK_STEPS = 4096
-"""Physics steps per call into compiled code (times log_every): a few ms of wall time between signal checks."""
+"""Physics steps per call into compiled code (times log_every). Signals no longer wait for a chunk's end: the loop
+reads the stop flag before every step (sim/stop.py)."""
 _CHECKED_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
 """MuJoCo warnings that end a run as diverged. MuJoCo resets the state (BADQ*) or zeroes the controls (BADCTRL) and
 carries on, so a run that ignored them would continue from a state the controller never produced."""
@@ -228,29 +232,11 @@ def disturbance_args(plant: Plant, packed: Any) -> tuple[Any, ...]:
             d.cinert, d.qfrc_applied, d.sensordata, d.ten_J, m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind)
 
 
-class _SignalFlag:
-    """Record SIGINT/SIGTERM while compiled code runs; the driver stops at the next chunk boundary."""
-
-    def __init__(self) -> None:
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def __enter__(self) -> "_SignalFlag":
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._old[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def _handle(self, signum: int, frame: Any) -> None:
-        self.signum = signum
-
-    def __exit__(self, *exc: Any) -> None:
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
+_SignalFlag = RunStop  # the name earlier code used
 
 
 def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], None] | None = None,
-             stop: _SignalFlag | None = None, halt: Callable[[], str | None] | None = None) -> tuple[str, str, int]:
+             stop: RunStop | None = None, halt: Callable[[], str | None] | None = None) -> tuple[str, str, int]:
     """Run the loop to the end, a divergence or a signal. Returns (status, reason, steps done, status time).
 
     ``halt`` is asked between chunks whether to end the run early (status ``stopped`` with its answer as the
@@ -288,10 +274,15 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     aux = np.zeros((len(c.aux_names), n))
     W = loop
     scal = np.zeros(2)  # t and dt of the law's update, written by the loop
+    # The law reads its own copies of its inputs (rows from W_LAW on, refreshed at every update): nothing it does to
+    # them reaches the log or the next update (loop._law_inputs).
+    law = [work[W.W_LAW + i] for i in range(8)]
     bound = c.bind(LawBuffers(
-        scal=scal, q=work[W.W_QM], dq=work[W.W_DQM], ddq=work[W.W_DDQM], qd=work[W.W_QD],
-        dqd=work[W.W_DQD], ddqd=work[W.W_DDQD], env=env, lower=work[W.W_LOWER], upper=work[W.W_UPPER],
+        scal=scal, q=law[0], dq=law[1], ddq=law[2], qd=law[3], dqd=law[4], ddqd=law[5],
+        env=work[W.W_LAW_ENV:W.W_LAW_ENV + 6], lower=law[6], upper=law[7],
         tau=work[W.W_TAU_CMD], n_hat=work[W.W_NHAT], aux=aux if len(c.aux_names) else np.zeros((1, n))))
+    if stop is not None:
+        stop.watch(work[W.W_FLAGS])
     le = plant.log_every
     chunk = CHUNK_STEPS * le
     # The loop writes rows in place into the writer's chunks: their layout must be this plant's (a mismatch would
@@ -307,6 +298,8 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
         k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps),
                  (-(-k // le) + writer.room) * le)
         area = writer.staging  # two buffers take turns: a full one is written out while the loop fills the other
+        if stop is not None:
+            stop.entering(k, packed.LS, le)
         code, k_next, rows = loop.run_chunk(
             fn, m._address, d._address, d.qpos[:n], d.qvel[:n], d.qacc[:n], d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,
@@ -315,14 +308,23 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
             work, env, aux, area.flat, area.offsets, area.spans, writer.staged, dist, fb_row, fb_bias,
         )
+        if stop is not None:
+            stop.returned()  # waits for ever when the emergency stop has taken the log (it ends the process)
         writer.commit(rows)
         k = k_next
         if progress is not None:
             progress(k, plant.n_steps)
         if code in loop.LAW_FAILURES:  # the law itself failed at step k, before its torque was applied or logged
             status, failed = "failed", k
-            why = bound.explain(abi.RAISED if code == loop.LAW_RAISED else abi.BAD_RETURN)
+            if code == loop.LAW_WROTE_INPUT:
+                why = _written_input(work, env, c.names)
+            else:
+                why = bound.explain(abi.RAISED if code == loop.LAW_RAISED else abi.BAD_RETURN)
             reason = f"{c.source.label}: {why} at t = {failed * plant.dt:.6g} s (step {failed})"
+            break
+        if code == loop.INTERRUPTED and stop is not None and stop.signum is not None:
+            status = "interrupted"
+            reason = f"{signal.Signals(stop.signum).name} at t = {k * plant.dt:.6g} s"
             break
         if code != loop.OK:
             status = "diverged"
@@ -339,6 +341,20 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
                 status, reason = "stopped", why
                 break
     return status, reason, k, (failed if status in ("diverged", "failed") else k) * plant.dt
+
+
+def _written_input(work: np.ndarray, env: np.ndarray, names: Sequence[str]) -> str:
+    """Which input the law wrote into (its copies against the loop's originals), named as the law names it."""
+    W = loop
+    originals = [work[r] for r in W.W_LAW_SOURCES] + [env[i] for i in range(6)]
+    for i, name in enumerate(W.LAW_INPUTS):
+        copy, orig = work[W.W_LAW + i], originals[i]
+        if not np.array_equal(copy, orig, equal_nan=True):
+            j = int(np.flatnonzero(~((copy == orig) | (np.isnan(copy) & np.isnan(orig))))[0])
+            shown = name if name in names or i < 8 or "env" not in names else f"env[{i - 8}] (its row {name})"
+            return (f"control wrote into its input '{shown}' (element {j}: {orig[j]:.6g} became {copy[j]:.6g}; "
+                    f"inputs are read-only: change a copy, x = {name}.copy())")
+    return "control wrote into one of its inputs; inputs are read-only"  # pragma: no cover
 
 
 _warning_sink = threading.local()
@@ -409,6 +425,13 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
     final = out / f"{loaded.scenario.name}.h5"
     check_output_target(final)
     check_writable(out)
+    with exits_refused():  # a law calling os._exit: a failure with its message and log, not a silent end
+        return _run(loaded, out, final, progress, watch)
+
+
+def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int, int], None] | None,
+         watch: RunWatch | None) -> RunResult:
+    remove_stale_temporaries(final)
     with _MujocoWarnings() as mj_warnings:
         try:
             plant = build_plant(loaded.scenario, loaded.arm)
@@ -429,17 +452,15 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
 
             exit_watch = EnvelopeExit(plant.n)
             sinks.append(exit_watch)
-        with _SignalFlag() as flag:
+        with RunStop() as flag:
             try:
                 writer = LogWriter(final, columns, rows_hint=rows, float32=float32, compression=sim.log_compression,
                                    sinks=sinks)
             except OSError as exc:
                 raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
-            try:
-                started = time.perf_counter()
-                status, reason, steps, status_time = simulate(plant, writer, progress, flag,
-                                                              exit_watch.reason if exit_watch else None)
-                wall = time.perf_counter() - started
+            started = time.perf_counter()
+
+            def write_attrs(status: str, reason: str, steps: int, status_time: float, wall: float) -> dict[str, Any]:
                 if status == "diverged" and mj_warnings.messages:
                     reason += f"; MuJoCo: {mj_warnings.messages[-1].rstrip('.')}"
                 attrs = provenance(loaded, plant.arm)
@@ -467,6 +488,37 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
                 task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all",
                                margin=None if task_env is None else partial(task_envelope.margin, task_env))
                 writer.set_attrs({"task_log_seconds": time.perf_counter() - task_started})
+                return attrs
+
+            def emergency(signum: int, k_stuck: int, rows: int) -> None:
+                """On the watcher thread, the main thread stuck inside control: keep the log to step k_stuck - 1,
+                say so and end the process (nothing else can end a compiled law's endless loop)."""
+                import sys
+
+                try:
+                    writer.commit(rows)
+                    name = signal.Signals(signum).name
+                    why = (f"{name} at t = {k_stuck * plant.dt:.6g} s; the control law did not return within "
+                           f"{GRACE_S:g} s of the signal (stuck inside control at step {k_stuck})")
+                    write_attrs("interrupted", why, k_stuck, k_stuck * plant.dt, time.perf_counter() - started)
+                    path = writer.finish()
+                    sys.stderr.write(f"tvblf: error: {path}: interrupted by {why}; the log up to that point was "
+                                     "kept\n")
+                except BaseException as exc:  # noqa: BLE001 (the process ends either way; say why)
+                    writer.abort()
+                    sys.stderr.write(f"tvblf: error: {final}: interrupted, and the log could not be written "
+                                     f"({type(exc).__name__}: {exc}); nothing was written\n")
+                sys.stderr.flush()
+                REAL_OS_EXIT(128 + signum)
+
+            flag.emergency_stop = emergency
+            try:
+                status, reason, steps, status_time = simulate(plant, writer, progress, flag,
+                                                              exit_watch.reason if exit_watch else None)
+                flag.finished()
+                wall = time.perf_counter() - started
+                attrs = write_attrs(status, reason, steps, status_time, wall)
+                reason = attrs["status_reason"]
                 logged = writer.rows
                 path = writer.finish()
             except OSError as exc:

@@ -43,6 +43,8 @@ MUJOCO_WARNING = 3
 NONFINITE_TORQUE = 4
 LAW_RAISED = 5
 LAW_BAD_RETURN = 6
+LAW_WROTE_INPUT = 7
+INTERRUPTED = 8
 STATUS_TEXT = {
     NONFINITE_STATE: "non-finite joint position or velocity",
     OUT_OF_RANGE: "a joint left its mechanical range by more than simulation.joint_range_margin",
@@ -50,13 +52,25 @@ STATUS_TEXT = {
     NONFINITE_TORQUE: "the controller commanded a non-finite torque",
     LAW_RAISED: "the control law raised an exception",
     LAW_BAD_RETURN: "the control law returned the wrong number of torques",
+    LAW_WROTE_INPUT: "the control law wrote into one of its inputs",
+    INTERRUPTED: "stopped by a signal",
 }
-LAW_FAILURES = (LAW_RAISED, LAW_BAD_RETURN)
+LAW_FAILURES = (LAW_RAISED, LAW_BAD_RETURN, LAW_WROTE_INPUT)
 
 # Rows of the per-joint work buffer.
 W_QD, W_DQD, W_DDQD, W_DDDQD, W_LOWER, W_UPPER, W_TAU_CMD, W_TAU, W_NHAT, W_QM, W_DQM, W_DDQM, W_TAU_EXT = range(13)
 W_QVEL0 = 13  # joint velocity before the step (simulation.feedback: implicit)
-N_WORK_ROWS = 14
+W_FLAGS = 14
+"""Row of flags the loop reads every step: ``work[W_FLAGS, 0] != 0`` stops the run before the next step (set by the
+driver's signal watcher, sim/driver.py, from another thread while the loop runs)."""
+W_LAW = 15
+"""First of the rows the law reads: its own copy of its inputs, refreshed at every control update (law_inputs)."""
+LAW_INPUTS = ("q", "dq", "ddq", "qd", "dqd", "ddqd", "lower", "upper", "k_a", "dk_a", "ddk_a", "k_b", "dk_b", "ddk_b")
+"""The law's input rows from W_LAW on, in this order (the last six are its ``env``, one (6, n) block)."""
+W_LAW_SOURCES = (W_QM, W_DQM, W_DDQM, W_QD, W_DQD, W_DDQD, W_LOWER, W_UPPER)
+"""The loop's own rows the first eight law rows copy (the env rows copy the loop's ``env``)."""
+W_LAW_ENV = W_LAW + len(W_LAW_SOURCES)
+N_WORK_ROWS = W_LAW + len(LAW_INPUTS)
 
 # Log layout, one dataset each: time, then blocks of n columns in this order, then the controller's aux signals
 # (then the measured blocks and the drag object's sensors, when the scenario has them): log_columns() in the driver.
@@ -93,6 +107,45 @@ def _put(flat, offsets, block, row, n, values):  # type: ignore[no-untyped-def]
     base = offsets[1 + block] + row * n  # dataset 0 is time; block b is dataset 1 + b
     for i in range(n):
         flat[base + i] = values[i]
+
+
+# Why copies: a law that writes into an input (qd[:] = 0) would otherwise change what the loop logs as the
+# reference, envelope and measurement, and what the next update receives (issue 28). Copying ~14 n doubles per
+# control update and comparing them after the call costs a few ns next to a ~3 us MuJoCo step (docs/performance.md).
+@njit(cache=True, inline="always")
+def _law_inputs(work, env, n):  # type: ignore[no-untyped-def]
+    """Copy this update's inputs into the law's rows."""
+    for r in range(8):
+        src = work[W_LAW_SOURCES[r]]
+        dst = work[W_LAW + r]
+        for i in range(n):
+            dst[i] = src[i]
+    for r in range(6):
+        dst = work[W_LAW_ENV + r]
+        for i in range(n):
+            dst[i] = env[r, i]
+
+
+@njit(cache=True, inline="always")
+def _same(a, b):  # type: ignore[no-untyped-def]
+    return a == b or (a != a and b != b)  # NaN in, NaN kept: not a write
+
+
+@njit(cache=True, inline="always")
+def _law_wrote(work, env, n):  # type: ignore[no-untyped-def]
+    """Whether the law changed any of its input rows (compared with the loop's own, which it cannot reach)."""
+    for r in range(8):
+        src = work[W_LAW_SOURCES[r]]
+        dst = work[W_LAW + r]
+        for i in range(n):
+            if not _same(dst[i], src[i]):
+                return True
+    for r in range(6):
+        dst = work[W_LAW_ENV + r]
+        for i in range(n):
+            if not _same(dst[i], env[r, i]):
+                return True
+    return False
 
 
 # nogil: while the loop runs, the log writer's thread writes the previous chunk (tvblf_cli/logs/background.py).
@@ -150,10 +203,13 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
     ddqm = work[W_DDQM]
     tau_ext = work[W_TAU_EXT]
     qvel0 = work[W_QVEL0]
+    flags = work[W_FLAGS]
     implicit = fb_row >= 0
     dt_ctrl = dt * ctrl_every
     row = row0
     for k in range(k0, k1):
+        if flags[0] != 0.0:  # a signal (the driver's watcher thread): stop before this step, rows 0..k-1 kept
+            return INTERRUPTED, k, row - row0
         t = k * dt
         control_now = k >= LS[dist_.L_NEXT]
         log_now = k % log_every == 0
@@ -184,9 +240,14 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
                     ddqm[i] = acc_last[i]
             scal[0] = t
             scal[1] = dt_law
-            law_status = abi.call_law(law_fn, law_ctx)  # reads qm..env, writes tau_cmd, nhat, aux (laws/abi.py)
+            _law_inputs(work, env, n)
+            law_status = abi.call_law(law_fn, law_ctx)  # reads its copies, writes tau_cmd, nhat, aux (laws/abi.py)
             if law_status != abi.OK:
+                if law_status == abi.STOPPED:  # a Python law interrupted by a signal inside control
+                    return INTERRUPTED, k, row - row0
                 return (LAW_RAISED if law_status == abi.RAISED else LAW_BAD_RETURN), k, row - row0
+            if _law_wrote(work, env, n):
+                return LAW_WROTE_INPUT, k, row - row0
             for i in range(n):
                 v = tau_cmd[i]
                 if not np.isfinite(v):
