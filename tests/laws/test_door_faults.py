@@ -245,3 +245,96 @@ PD_LAW = """
 def control(q, dq, qd, dqd):
     return 400.0 * (qd - q) + 40.0 * (dqd - dq)
 """
+
+
+# --- every hook mistake is one line naming the file and the hook, exit 2, before the run -------------------------
+
+_CONTROL = "\ndef control(q, dq, qd, dqd):\n    return 400.0 * (qd - q) + 40.0 * (dqd - dq)\n"
+HOOK_MISTAKES = {
+    "PARAMS a number": ("PARAMS = 5", "PARAMS must be a dict of defaults or types"),
+    "PARAMS a list": ("PARAMS = ['kp', 'kd']", "PARAMS must be a dict of defaults or types"),
+    "PARAMS an object": ("PARAMS = {'kp': object()}", "PARAMS['kp']: expected a default"),
+    "SIGNALS a number": ("SIGNALS = 5", "SIGNALS must map signal names to units"),
+    "SIGNALS a bad name": ("SIGNALS = {'e 2': 'rad'}", "SIGNALS: 'e 2' is not a valid signal name"),
+    "SIGNALS units not text": ("SIGNALS = {'e2': 5}", "SIGNALS: the units of 'e2' must be a string"),
+    "init a string": ("def init(n):\n    return 'zeros'", "init() must return a dict of state arrays, got str"),
+    "init ragged": ("def init(n):\n    return {'w': [[1.0, 2.0], [3.0]]}", "init() returned 'w' = list"),
+    "init text entry": ("def init(n):\n    return {'w': 'abc'}", "init() returned 'w' = str 'abc'"),
+    "init bad key": ("def init(n):\n    return {'1w': [0.0]}", "init() returned the key '1w'"),
+    "init not a function": ("init = {'w': [0.0]}", "init must be a function"),
+    "prepare a list": ("def prepare(params):\n    return [1, 2]", "prepare() must return a dict of parameter values"),
+    "prepare ragged": ("def prepare(params):\n    return {'g': [[1.0], [2.0, 3.0]]}", "prepare() returned 'g' = list"),
+    "prepare complex": ("def prepare(params):\n    return {'g': 1j}", "prepare() returned a complex value for 'g'"),
+    "describe a number": ("def describe(params):\n    return 5", "describe() must return a dict of log attributes"),
+    "describe an object": ("def describe(params):\n    return {'when': object()}",
+                           "describe() returned 'when' = an object"),
+    "describe a dict entry": ("def describe(params):\n    return {'gains': {'kp': 1}}",
+                              "describe() returned 'gains' = dict"),
+    "sys.exit at import": ("import sys\nsys.exit(3)", "line 2: importing the law called sys.exit(3)"),
+    "os._exit at import": ("import os\nos._exit(0)", "line 2: importing the law called os._exit(0)"),
+    "sys.exit in init": ("import sys\ndef init(n):\n    sys.exit(4)", "init() called sys.exit(4)"),
+    "os._exit in prepare": ("import os\ndef prepare(params):\n    os._exit(1)", "prepare() called os._exit(1)"),
+    "raise in describe": ("def describe(params):\n    raise KeyError('x')", "describe() raised KeyError: 'x'"),
+}
+
+
+# validate and run check a law the same way (scenario loading, then the door): run is checked on a few cases only
+CASES = [(case, "validate") for case in sorted(HOOK_MISTAKES)] + [
+    (case, "run") for case in ("PARAMS a number", "init ragged", "describe an object", "os._exit at import")]
+
+
+@pytest.mark.parametrize("case, command", CASES)
+def test_a_hook_mistake_is_one_line_before_the_run(case, command, tmp_path, monkeypatch, capsys):
+    hook, expected = HOOK_MISTAKES[case]
+    path = write_case(tmp_path, hook + "\n" + _CONTROL)
+    out = tmp_path / "out"
+    args = ["run", path, "--out", out, "--quiet"] if command == "run" else ["validate", path]
+    code, _, err = cli_in_process(monkeypatch, capsys, *args)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
+    assert "case_law.py" in lines[0] and expected in lines[0], lines[0]
+    assert not out.exists() or not list(out.iterdir())
+
+
+def test_keyboard_interrupt_while_the_law_imports_is_a_line_and_130(tmp_path, monkeypatch, capsys):
+    path = write_case(tmp_path, "raise KeyboardInterrupt\n" + _CONTROL)
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", path, "--out", tmp_path / "out", "--quiet")
+    assert code == 130 and "case_law.py: interrupted (SIGINT) while importing the law; nothing was written" in err, err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", ["run", "validate"])
+def test_keyboard_interrupt_while_the_scenario_loads_is_a_line_and_130(command, tmp_path, monkeypatch, capsys):
+    import tvblf_cli.scenario as scenario_room
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scenario_room, "load_scenario", interrupted)
+    path = write_case(tmp_path, _CONTROL)
+    args = ["run", path, "--out", tmp_path / "out"] if command == "run" else ["validate", path]
+    code, _, err = cli_in_process(monkeypatch, capsys, *args)
+    assert code == 130 and "interrupted while the scenario was loaded; nothing was written" in err, err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("returned, expected", [
+    ("np.full(7, 1.0 + 2.0j)", "control returned complex values"),
+    ("np.ones(7, dtype=bool)", "control returned boolean values"),
+    ("['a'] * 7", "control returned <U1 values"),
+], ids=["complex", "boolean", "text"])
+def test_torques_that_are_not_real_numbers_are_refused(returned, expected, tmp_path, monkeypatch, capsys):
+    law = f"import numpy as np\ndef control(q):\n    return {returned}\n"
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", write_case(tmp_path, law), "--out", tmp_path / "out",
+                                  "--quiet")
+    assert code == 3 and expected in err and "(step 0)" in err, err
+
+
+def test_sys_exit_inside_control_is_a_failure_with_its_log(tmp_path, monkeypatch, capsys):
+    law = "import sys\ndef control(q, dq, qd, dqd, t):\n    if t > 0.01:\n        sys.exit(0)\n" \
+          "    return 400.0 * (qd - q) + 40.0 * (dqd - dq)\n"
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", write_case(tmp_path, law), "--out", tmp_path / "out",
+                                  "--quiet")
+    assert code == 3 and "control called sys.exit(0) (line 4)" in err and "(step 11)" in err, err
+    with h5py.File(tmp_path / "out" / "case.h5") as f:
+        assert f.attrs["status"] == "failed" and len(f["time"]) == 11

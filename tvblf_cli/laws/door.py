@@ -120,8 +120,11 @@ def call_hook(fn: Any, label: str, hook: str, **available: Any) -> Any:
                        f"{', '.join(available)}")
     from tvblf_cli.laws.source import exit_text, interrupted_in, one_line
 
+    from tvblf_cli.laws.source import exits_refused
+
     try:
-        return fn(**{nm: available[nm] for nm in names})
+        with exits_refused():
+            return fn(**{nm: available[nm] for nm in names})
     except LawError:
         raise
     except KeyboardInterrupt:
@@ -134,15 +137,109 @@ def call_hook(fn: Any, label: str, hook: str, **available: Any) -> Any:
 
 
 def _signals(source: LawSource) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    spec = getattr(source.module, "SIGNALS", None) or {}
+    spec = getattr(source.module, "SIGNALS", None)
+    if spec is None:
+        spec = {}
     if isinstance(spec, (list, tuple)):
         spec = {name: "" for name in spec}
     if not isinstance(spec, Mapping):
-        raise LawError(f"{source.label}: SIGNALS must map signal names to units, e.g. {{'e2': 'rad/s'}}")
-    for name in spec:
-        if not isinstance(name, str) or not name.isidentifier():
-            raise LawError(f"{source.label}: SIGNALS: '{name}' is not a valid signal name (a Python identifier)")
-    return tuple(spec), tuple(str(u) for u in spec.values())
+        raise LawError(f"{source.label}: SIGNALS must map signal names to units, e.g. {{'e2': 'rad/s'}} (got "
+                       f"{_shown(spec)})")
+    for name, units in spec.items():
+        if not isinstance(name, str) or not name.isidentifier() or name.startswith("_"):
+            raise LawError(f"{source.label}: SIGNALS: {name!r} is not a valid signal name (a Python identifier "
+                           "not starting with '_')")
+        if not isinstance(units, str):
+            raise LawError(f"{source.label}: SIGNALS: the units of '{name}' must be a string such as 'rad/s' (got "
+                           f"{_shown(units)})")
+    return tuple(spec), tuple(spec.values())
+
+
+def _shown(value: Any) -> str:
+    """A value as a message shows it: its type, and its text when short."""
+    name = type(value).__name__
+    text = " ".join(repr(value).split())
+    if len(text) <= 40 and isinstance(value, (int, float, complex, str, bytes, list, tuple, dict, np.ndarray)):
+        return f"{name} {text}"
+    return f"{'an' if name[:1] in 'aeiou' else 'a'} {name}"
+
+
+def check_static_hooks(source: LawSource, registered: bool) -> None:
+    """PARAMS of a usable kind and hooks that are functions, before anything is called."""
+    from tvblf_cli.laws.interface import HOOKS
+
+    module, label = source.module, source.label
+    for hook in HOOKS:
+        value = getattr(module, hook, None)
+        if hook.isupper() or value is None:
+            continue
+        if not callable(value):
+            raise LawError(f"{label}: {hook} must be a function (def {hook}(...)), got {_shown(value)}")
+    schema = getattr(module, "PARAMS", None)
+    if registered or schema is None or isinstance(schema, type) and hasattr(schema, "model_validate"):
+        return
+    if not isinstance(schema, dict):
+        raise LawError(f"{label}: PARAMS must be a dict of defaults or types, e.g. {{'kp': 400.0, 'kd': float}}, "
+                       f"or a pydantic model class; got {_shown(schema)}")
+    from tvblf_cli.laws.params import per_joint
+
+    for key, spec in schema.items():
+        if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+            raise LawError(f"{label}: PARAMS: {key!r} is not a valid parameter name (a Python identifier not "
+                           "starting with '_')")
+        ok = (spec in (float, int, list, str, bool) or isinstance(spec, (per_joint, bool, int, float, str))
+              or isinstance(spec, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec))
+        if not ok:
+            raise LawError(f"{label}: PARAMS['{key}']: expected a default (a number, string, boolean or list of "
+                           f"numbers), a type (float, int, list, str, bool) or per_joint(...); got {_shown(spec)}")
+
+
+def _prepared_value(label: str, key: Any, value: Any, n: int, spec: Any) -> Any:
+    if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+        raise LawError(f"{label}: prepare() returned the key {key!r}; parameter names are Python identifiers not "
+                       "starting with '_'")
+    if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
+        raise LawError(f"{label}: prepare() returned a complex value for '{key}'; parameters are real")
+    try:
+        return params_.to_value(value, n, spec)
+    except LawError:
+        raise LawError(f"{label}: prepare() returned '{key}' = {_shown(value)}: a list must be numbers (one "
+                       "rectangular array)") from None
+
+
+def _state_array(label: str, key: Any, value: Any) -> np.ndarray:
+    if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+        raise LawError(f"{label}: init() returned the key {key!r}; state names are Python identifiers not "
+                       "starting with '_'")
+    bad = isinstance(value, (str, bytes, Mapping, complex)) or value is None
+    if not bad:
+        try:
+            raw = np.asarray(value)
+            bad = raw.dtype.kind not in "fiub"
+        except (TypeError, ValueError):  # a ragged list
+            bad = True
+    if bad:
+        raise LawError(f"{label}: init() returned '{key}' = {_shown(value)}; each state entry must be a number or "
+                       "an array of numbers (one rectangular array)")
+    arr = np.asarray(value, dtype=np.float64)
+    return np.ascontiguousarray(arr.reshape(1) if arr.ndim == 0 else arr)
+
+
+def _attribute(label: str, key: Any, value: Any) -> Any:
+    """A describe() entry as the log's attribute can hold it (strings, numbers, booleans, numeric arrays)."""
+    if not isinstance(key, str) or not key:
+        raise LawError(f"{label}: describe() returned the key {key!r}; attribute names are non-empty strings")
+    if isinstance(value, (str, bool, int, float, np.integer, np.floating, np.bool_)):
+        return value
+    if isinstance(value, (list, tuple, np.ndarray)):
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is not None and (arr.dtype.kind in "fiub" or (arr.dtype.kind == "U" and arr.ndim == 1)):
+            return arr
+    raise LawError(f"{label}: describe() returned '{key}' = {_shown(value)}; the log's attributes take strings, "
+                   "numbers, booleans and lists of numbers")
 
 
 def _wants_model(source: LawSource, names: list[str]) -> bool:
@@ -189,6 +286,7 @@ def prepare(source: LawSource, config: Any, given: Mapping[str, Any] | None, arm
 
     ``config`` is the validated pydantic config of a registered law (its flat scenario keys), or None for a law
     file whose parameters ``given`` are checked here against its PARAMS."""
+    check_static_hooks(source, registered=config is not None)
     names = entry_.argument_names(source)
     schema = getattr(source.module, "PARAMS", None)
     if config is not None:
@@ -206,24 +304,21 @@ def prepare(source: LawSource, config: Any, given: Mapping[str, Any] | None, arm
     if hook is not None:
         raw = call_hook(hook, source.label, "prepare", **available)
         if not isinstance(raw, Mapping):
-            raise LawError(f"{source.label}: prepare() must return a dict of parameter values")
+            raise LawError(f"{source.label}: prepare() must return a dict of parameter values, got {_shown(raw)}")
         spec_of: dict[str, Any] = {}
     else:
         raw = values
         spec_of = schema if isinstance(schema, dict) else {}
-    prepared = {k: params_.to_value(v, arm.n, spec_of.get(k)) for k, v in raw.items()
+    prepared = {k: _prepared_value(source.label, k, v, arm.n, spec_of.get(k)) for k, v in raw.items()
                 if k != "model_error" or hook is not None}
     state0: dict[str, np.ndarray] = {}
     init = getattr(source.module, "init", None)
     if init is not None:
         raw_state = call_hook(init, source.label, "init", **available)
         if not isinstance(raw_state, Mapping):
-            raise LawError(f"{source.label}: init() must return a dict of state arrays")
+            raise LawError(f"{source.label}: init() must return a dict of state arrays, got {_shown(raw_state)}")
         for k, v in raw_state.items():
-            arr = np.asarray(v, dtype=np.float64)
-            if arr.ndim == 0:
-                arr = arr.reshape(1)
-            state0[k] = np.ascontiguousarray(arr)
+            state0[k] = _state_array(source.label, k, v)
     signal_names, signal_units = _signals(source)
     w_bar = prepared.get(W_BAR_PARAM)
     if w_bar is not None:
@@ -233,7 +328,11 @@ def prepare(source: LawSource, config: Any, given: Mapping[str, Any] | None, arm
     attrs: dict[str, Any] = {}
     describe = getattr(source.module, "describe", None)
     if describe is not None:
-        attrs.update(call_hook(describe, source.label, "describe", **available) or {})
+        described = call_hook(describe, source.label, "describe", **available)
+        if described is not None and not isinstance(described, Mapping):
+            raise LawError(f"{source.label}: describe() must return a dict of log attributes (or None), got "
+                           f"{_shown(described)}")
+        attrs.update({k: _attribute(source.label, k, v) for k, v in (described or {}).items()})
     if model is not None:
         attrs.update(model.facts)
     is_compiled = compiled if compiled is not None else hasattr(source.control, "py_func")

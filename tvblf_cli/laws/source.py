@@ -172,7 +172,8 @@ def load_file(path: str | Path, label: str | None = None) -> LawSource:
     module.__file__ = str(path.resolve())
     sys.modules[key] = module  # numba's cache re-imports a compiled function's module by name
     try:
-        exec(code, module.__dict__)
+        with exits_refused():
+            exec(code, module.__dict__)
     except KeyboardInterrupt:  # Ctrl-C while the law imports (or the law raised it)
         del sys.modules[key]
         raise interrupted_in(label, "importing the law") from None

@@ -391,19 +391,23 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
 def check_law_file(scenario: Scenario, where: str, arm: Arm | None = None) -> Scenario:
     """A law file's parameters checked against its PARAMS now, so that ``tvblf validate`` catches a typo and the
     resolved scenario shows every default; the file is imported once here (and reused by the run)."""
-    from tvblf_cli.errors import TvblfError
+    from tvblf_cli.errors import Interrupted, TvblfError
     from tvblf_cli.laws import params as params_
     from tvblf_cli.laws import registry, source as source_
+    from tvblf_cli.laws.door import check_static_hooks
 
     controller = scenario.controller
     if controller.kind != registry.PLUGIN_KIND or controller.path.startswith(source_.PYTHON_PREFIX):
         return scenario
     try:
         law = source_.load_file(controller.path)
+        check_static_hooks(law, registered=False)
         if arm is None:
             arm = fit_arm(scenario, where)
         checked = params_.validate(getattr(law.module, "PARAMS", None), controller.params, arm.n, "controller.params",
                                    arm.label)
+    except Interrupted:  # Ctrl-C while the law imported: exit 130, not a bad scenario
+        raise
     except TvblfError as exc:
         raise ScenarioError(f"{where}: {exc}") from None
     return scenario.model_copy(update={"controller": controller.model_copy(update={"params": checked})})
