@@ -412,14 +412,14 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
     """Simulate a loaded scenario into ``out_dir/<name>.h5``.
 
     The log is written to a hidden temporary file beside the target and renamed over it at the end, so a previous
-    log under that name survives until the new one is complete. SIGINT/SIGTERM stop the run at the next chunk
-    boundary (at most CHUNK_STEPS * log_every physics steps, a few ms of wall time) and the log is kept.
+    log under that name survives until the new one is complete. SIGINT/SIGTERM stop the run within one physics step
+    (a stuck law: within sim/stop.py's GRACE_S) and the log is kept.
 
     Raises:
         ScenarioError/OutputError: before anything is simulated or written.
         SimulationDiverged: after the log (status 'diverged') has been written.
         Interrupted: after the log (status 'interrupted') has been written (a signal that arrives while the loop
-            is being compiled is honoured after the first chunk).
+            is being compiled is honoured before its first step).
     """
     out = Path(out_dir)
     final = out / f"{loaded.scenario.name}.h5"
