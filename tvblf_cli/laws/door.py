@@ -187,11 +187,12 @@ def check_static_hooks(source: LawSource, registered: bool) -> None:
         if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
             raise LawError(f"{label}: PARAMS: {key!r} is not a valid parameter name (a Python identifier not "
                            "starting with '_')")
-        ok = (spec in (float, int, list, str, bool) or isinstance(spec, (per_joint, bool, int, float, str))
-              or isinstance(spec, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec))
+        # a default of a plain kind (a mapping too: model_error), a type meaning "required", or per_joint(...)
+        ok = spec in (float, int, list, str, bool) or isinstance(
+            spec, (per_joint, bool, int, float, str, list, tuple, dict, np.ndarray))
         if not ok:
-            raise LawError(f"{label}: PARAMS['{key}']: expected a default (a number, string, boolean or list of "
-                           f"numbers), a type (float, int, list, str, bool) or per_joint(...); got {_shown(spec)}")
+            raise LawError(f"{label}: PARAMS['{key}']: expected a default (a number, string, boolean, list or "
+                           f"mapping), a type (float, int, list, str, bool) or per_joint(...); got {_shown(spec)}")
 
 
 def _prepared_value(label: str, key: Any, value: Any, n: int, spec: Any) -> Any:
