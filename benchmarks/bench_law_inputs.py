@@ -15,11 +15,9 @@ import os
 import statistics
 import subprocess
 import sys
-from pathlib import Path
 
 CHILD = r"""
 import json, sys, tempfile
-from pathlib import Path
 from tvblf_cli.experiments import bench
 root = Path(sys.argv[1])
 scn = root / "scenarios" / "paper" / "fig1_tracking.yaml"
