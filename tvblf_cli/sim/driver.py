@@ -290,6 +290,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     if writer.columns != log_columns(plant):
         raise ValueError("simulate: the writer's columns are not this plant's log_columns()")
     k = 0
+    first = True
     status, reason, failed = "completed", "", -1
     while k < plant.n_steps:
         if k in events:  # a payload is picked up or dropped, the rope tied or released: change the model here
@@ -298,9 +299,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
         k1 = min(plant.n_steps, k + chunk, min((e for e in events if e > k), default=plant.n_steps),
                  (-(-k // le) + writer.room) * le)
         area = writer.staging  # two buffers take turns: a full one is written out while the loop fills the other
-        if stop is not None:
-            stop.entering(k, packed.LS, le)
-        code, k_next, rows = loop.run_chunk(
+        args = (
             fn, m._address, d._address, d.qpos[:n], d.qvel[:n], d.qacc[:n], d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,
             plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
@@ -308,6 +307,12 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
             work, env, aux, area.flat, area.offsets, area.spans, writer.staged, dist, fb_row, fb_bias,
         )
+        if stop is not None:
+            if first:  # compile (or load from cache) before the emergency stop may take over: zero steps
+                loop.run_chunk(*args[:10], k, k, *args[12:])
+                first = False
+            stop.entering(k, packed.LS, le)
+        code, k_next, rows = loop.run_chunk(*args)
         if stop is not None:
             stop.returned()  # waits for ever when the emergency stop has taken the log (it ends the process)
         writer.commit(rows)

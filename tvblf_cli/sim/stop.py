@@ -76,15 +76,18 @@ class RunStop:
             self._python.acquire()
             self._held = True
 
-    def _emergency(self, signum: int) -> None:
+    def _emergency(self, signum: int) -> bool:
+        """Take the log over if the main thread is inside the compiled loop; False: it is in Python code (it
+        sees the signal itself unless it is stuck there, so try again later)."""
         from tvblf_cli.sim.disturbances import L_NEXT
 
         if self.emergency_stop is None or not self._python.acquire(timeout=0.5):
-            return  # the main thread is in Python code: it sees the signal itself
+            return False
         k0, LS, le = self._chunk
         k_stuck = max(int(LS[L_NEXT]), k0) if LS is not None else k0
         rows = -(-k_stuck // le) - (-(-k0 // le))
         self.emergency_stop(signum, k_stuck, rows)
+        return True
 
     def finished(self) -> None:
         """The run has stopped (for whatever reason): the emergency stop is no longer wanted."""
@@ -126,9 +129,9 @@ class RunStop:
                 if deadline is None:
                     deadline = time.monotonic() + GRACE_S
             elif deadline is not None and time.monotonic() >= deadline:
-                if not self._done.is_set() and self.signum is not None:
-                    self._emergency(self.signum)
-                return
+                if self._done.is_set() or self.signum is None or self._emergency(self.signum):
+                    return
+                deadline = time.monotonic() + GRACE_S
 
     def __enter__(self) -> "RunStop":
         if threading.current_thread() is not threading.main_thread():
