@@ -177,15 +177,25 @@ def control(q, dq, qd, dqd, t, tau):
     for i in range(q.shape[0]):
         tau[i] = 400.0 * (qd[i] - q[i]) + 40.0 * (dqd[i] - dq[i]) + x * 0.0
 """
-START_TIMEOUT = 240.0  # a cold numba cache compiles the loop first
-EXIT_TIMEOUT = 60.0    # the emergency stop's 2 s grace plus writing the log, under load
+START_TIMEOUT = 240.0  # a cold numba cache compiles the law first
+EXIT_TIMEOUT = 120.0   # the emergency stop's 2 s grace plus writing the log, under load
+
+
+@pytest.fixture(scope="module")
+def warm_loop(tmp_path_factory):
+    """One short run in a child process first, so that the compiled loop is in numba's on-disk cache: the signal
+    must find the law stuck, not the loop still compiling (minutes on a loaded 2-core machine)."""
+    folder = tmp_path_factory.mktemp("warm")
+    path = write_case(folder, PD_LAW, duration=0.005)
+    subprocess.run([sys.executable, "-m", "tvblf_cli", "run", str(path), "--out", str(folder / "out"), "--quiet"],
+                   capture_output=True, timeout=900, cwd=folder, check=True)
 
 
 @pytest.mark.parametrize("law, signum, handler_stops", [
     (STUCK_PY, signal.SIGINT, True), (SLEEPY, signal.SIGTERM, True),
     (STUCK_SWALLOWING, signal.SIGINT, False), (STUCK_NB, signal.SIGTERM, False)],
     ids=["python-while-true", "python-sleeping", "python-swallowing", "numba-while"])
-def test_a_signal_stops_a_stuck_law(tmp_path, law, signum, handler_stops):
+def test_a_signal_stops_a_stuck_law(tmp_path, law, signum, handler_stops, warm_loop):
     path = write_case(tmp_path, law, duration=3600.0, simulation={"log_every": 10})
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "tvblf_cli", "run", str(path), "--out", str(out), "--quiet"],
