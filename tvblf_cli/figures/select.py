@@ -53,7 +53,9 @@ def parse_joints(text: str | None, runs: Sequence[RunData]) -> list[int] | None:
 def select_joints(run: RunData, joints: Sequence[int]) -> RunData:
     """A view of ``run`` with only ``joints`` (0-based), in that order; every per-joint statistic follows."""
     idx = list(joints)
-    signals = {k: v[:, idx] if v.ndim == 2 and v.shape[1] == run.n else v for k, v in run.signals.items()}
+    # per joint: the joint datasets and a law's per-joint signals; the flange's (task/, 3 columns) are not
+    signals = {k: v[:, idx] if v.ndim == 2 and v.shape[1] == run.n and not k.startswith("task/") else v
+               for k, v in run.signals.items()}
     full = run.full
     if full is not None:
         learning = None if full.learning is None else (full.learning[0], full.learning[1][:, idx],
