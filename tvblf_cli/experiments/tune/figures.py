@@ -17,7 +17,10 @@ def _restyle(fig: Any, title: str) -> None:
     for ax in fig.axes:
         ax.set_facecolor("white")
         ax.grid(True, color="#DDDDDD", linewidth=0.5)
-        ax.set_title(ax.get_title() and "", fontsize=8)
+        for loc in ("left", "center", "right"):  # Optuna's own titles: the figure's title says it in tvblf's words
+            ax.set_title("", loc=loc)
+        for text in ax.texts:  # e.g. the importances' value labels
+            text.set_fontsize(7)
         ax.xaxis.label.set_size(8)
         ax.yaxis.label.set_size(8)
         ax.tick_params(labelsize=7)

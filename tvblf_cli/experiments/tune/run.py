@@ -90,12 +90,13 @@ def run_tune(spec: TuneSpec, out_dir: Path, jobs: int | None = None, scheduler: 
                 if flag.signum is None and _pending(study, spec):
                     from tvblf_cli.experiments.sweep.execute import dask_client
 
+                    feasible: dict[str, None] = {}
                     with dask_client(jobs, scheduler) as client:
                         while flag.signum is None and _pending(study, spec):
                             if spec.timeout is not None and time.perf_counter() - started > spec.timeout:
                                 timed_out = True
                                 break
-                            told += _run_batch(client, study, spec, runs_dir, flag, progress)
+                            told += _run_batch(client, study, spec, runs_dir, flag, progress, feasible)
             finally:
                 progress.close()
                 summaries = output.write_outputs(study, spec, out_dir, figures=figures and flag.signum is None)
@@ -114,7 +115,8 @@ def _pending(study: Any, spec: TuneSpec) -> bool:
     return len(trials) < spec.trials or any(not _finished(t.state) for t in trials)
 
 
-def _run_batch(client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: Any, progress: TuneProgress) -> int:
+def _run_batch(client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: Any, progress: TuneProgress,
+               feasible: dict[str, None]) -> int:
     from optuna.trial import TrialState
 
     from tvblf_cli.experiments.tune import output
@@ -134,8 +136,9 @@ def _run_batch(client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: An
                                 "another process is writing to this study")
     batch = [t for t in study.get_trials(deepcopy=False)
              if start <= t.number < max(end, start + 1) and not _finished(t.state)]
-    plans = [plan_trial(spec, t.number, t.params, runs_dir) for t in batch]
-    rows = _execute(client, plans, flag)
+    plans: list[Any] = []
+    # each trial's runs are submitted as soon as it is planned: the workers start while the rest are planned
+    rows = _execute(client, (plan_trial(spec, t.number, t.params, runs_dir, feasible) for t in batch), plans, flag)
     if flag.signum is not None:
         return 0
     count = 0
@@ -193,22 +196,26 @@ def _jsonable(value: Any) -> Any:
     return json.loads(json.dumps(clean(value)))
 
 
-def _execute(client: Any, plans: list[Any], flag: Any) -> dict[str, dict[str, Any]]:
-    """Every task of the batch on the Dask client (the sweep's worker function), rows by run name."""
+def _execute(client: Any, planned: Any, plans: list[Any], flag: Any) -> dict[str, dict[str, Any]]:
+    """Every task of the batch on the Dask client (the sweep's worker function), rows by run name. ``planned``
+    yields the trials' plans, each appended to ``plans`` and its tasks submitted at once."""
     from distributed import as_completed
 
     from tvblf_cli.experiments.sweep.task import run_task
 
     tag = secrets.token_hex(4)
-    futures = {}
-    order = 0
-    for plan in plans:
+    futures: dict[Any, str] = {}
+    pending = as_completed()
+    for plan in planned:
+        plans.append(plan)
         for task in plan.tasks:
-            fut = client.submit(run_task, task, key=f"tvblf-tune-{tag}-{task.name}", pure=False, priority=-order)
+            fut = client.submit(run_task, task, key=f"tvblf-tune-{tag}-{task.name}", pure=False,
+                                priority=-len(futures))
             futures[fut] = task.name
-            order += 1
+            pending.add(fut)
+        if flag.signum is not None:
+            break
     rows: dict[str, dict[str, Any]] = {}
-    pending = as_completed(futures)
     try:
         while not pending.is_empty():
             if flag.signum is not None:

@@ -42,7 +42,10 @@ class TrialPlan:
     error: str = ""
 
 
-def plan_trial(spec: TuneSpec, number: int, params: dict[str, Any], runs_dir: Path) -> TrialPlan:
+def plan_trial(spec: TuneSpec, number: int, params: dict[str, Any], runs_dir: Path,
+               feasible: dict[str, None] | None = None) -> TrialPlan:
+    """The trial's tasks. ``feasible`` memoises the checks ``tvblf validate`` makes beyond the schema (envelope
+    against reference and start: ~0.2 s a run), which gains do not change: pass one dict for the whole tune."""
     from tvblf_cli.experiments.sweep.plan import _check_feasible
     from tvblf_cli.scenario import load_scenario
 
@@ -53,7 +56,7 @@ def plan_trial(spec: TuneSpec, number: int, params: dict[str, Any], runs_dir: Pa
         overrides = [*cond.overrides, *trial_overrides(spec, params), *extra]
         try:
             loaded = load_scenario(cond.path, [*overrides, f"name={name}"])
-            _check_feasible(loaded.scenario, {}, loaded.arm)
+            _check_feasible(loaded.scenario, {} if feasible is None else feasible, loaded.arm)
         except ScenarioError as exc:
             plan.error = f"{cond.name}: {exc}"
             plan.tasks = []

@@ -1,0 +1,196 @@
+"""The cost of a tune's trial and a tune's throughput (issue 26; docs/tuning.md, Speed).
+
+    python benchmarks/bench_tune.py [--duration 10] [--trials 24] [--repeat 2] [--json FILE]
+
+On scenarios/constrained/runs/bind_ppc.yaml (PPC in the binding funnel; ``--duration`` s), a space of PPC's two
+gains, TPE, batch 8:
+
+- trial against run, in one warm plain process, interleaved: a whole trial as the tune does it (Optuna's ask on an
+  in-memory study, ``plan_trial``: the scenario loaded with the trial's values and validated, the sweep task
+  ``run_task``: simulate and the metrics, ``judge``, Optuna's tell) against ``tvblf_cli.sim.driver.run`` of the same
+  scenario into a new log; ratio of the medians and of the minima (issue 26: a trial within 1.3x of the run alone);
+- throughput with --jobs 2: ``run_tune`` on a LocalCluster of 2 workers, trials per second between the end of the
+  first batch (workers warm) and the last; against the ceiling: the same sweep task run by 2 plain, pre-warmed
+  processes started together, without Dask or Optuna (benchmarks/bench_sweep.py's ceiling), on trials' tasks.
+
+The machine is shared with other jobs: the measurements alternate (ceiling, tune, in-process; the order reversed in
+every other repeat), each with the load average before it; report the medians and the spread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from bench_sweep import _ceiling_worker, _spawn_with_worker_env  # noqa: E402
+
+SCENARIO = ROOT / "scenarios/constrained/runs/bind_ppc.yaml"
+
+
+def _tune_file(tmp: Path, duration: float, trials: int) -> Path:
+    import yaml
+
+    path = tmp / "bench.yaml"
+    path.write_text(yaml.safe_dump({
+        "scenario": str(SCENARIO), "overrides": {"duration": duration},
+        "space": {"controller.k1": "loguniform(0.025, 2.5)",
+                  "controller.k2": "loguniform(0.5, 2) * [868.5, 2171.25, 694.8, 86.85, 43.425, 43.425, 43.425]"},
+        "objective": {"minimize": "rms_e1", "after": 1.0}, "constraints": ["min_margin > 0"], "trials": trials,
+        "batch": 8, "sampler": {"kind": "tpe", "seed": 0}, "early_stop": False}))
+    return path
+
+
+def _tasks(spec, n: int, out: Path) -> list:  # type: ignore[no-untyped-def]
+    """n trials' tasks (random values in the space), as the tune would run them."""
+    import numpy as np
+
+    from tvblf_cli.experiments.tune.trials import plan_trial
+
+    rng = np.random.default_rng(0)
+    tasks = []
+    for k in range(n):
+        params = {"controller.k1": float(np.exp(rng.uniform(np.log(0.025), np.log(2.5)))),
+                  "controller.k2": float(rng.uniform(0.5, 2.0))}
+        tasks.append(plan_trial(spec, k, params, out).tasks[0])
+    return tasks
+
+
+def _inprocess_worker(tune_file: str, reps: int, out: str, queue) -> None:  # type: ignore[no-untyped-def]
+    import optuna
+
+    from tvblf_cli.experiments.sweep.task import run_task
+    from tvblf_cli.experiments.tune import load_tune_file
+    from tvblf_cli.experiments.tune.study import distribution, make_sampler, quiet_optuna
+    from tvblf_cli.experiments.tune.trials import judge, plan_trial
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.sim.driver import run
+
+    spec = load_tune_file(Path(tune_file))
+    runs = Path(out) / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    dists = {d.key: distribution(d) for d in spec.space}
+    pairs = []
+    with quiet_optuna():
+        study = optuna.create_study(directions=["minimize"])
+        for k in range(reps + 1):
+            t0 = time.perf_counter()
+            study.sampler = make_sampler(spec, k)
+            trial = study.ask(fixed_distributions=dists)
+            plan = plan_trial(spec, k, trial.params, runs)
+            row = run_task(plan.tasks[0])
+            outcome = judge(spec, [row])
+            if outcome.values:
+                study.tell(trial, values=outcome.values)
+            else:
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            t1 = time.perf_counter()
+            task = plan.tasks[0]
+            loaded = load_scenario(task.scenario_path, [o for o in task.overrides if not o.startswith("name=")]
+                                   + [f"name=alone{k}"])
+            t2 = time.perf_counter()
+            run(loaded, Path(out) / "alone")
+            t3 = time.perf_counter()
+            if k:  # the first pair warms the process (imports, the compiled loop from numba's cache)
+                pairs.append((t1 - t0, t3 - t2))
+    queue.put(pairs)
+
+
+def inprocess_once(tune_file: Path, reps: int, out: Path) -> dict:
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue()
+    load = os.getloadavg()[0]
+    proc = _spawn_with_worker_env(ctx, _inprocess_worker, (str(tune_file), reps, str(out), queue))
+    pairs = queue.get()
+    proc.join()
+    trial, alone = (list(x) for x in zip(*pairs))
+    return {"what": "inprocess", "trial_s_median": statistics.median(trial), "run_s_median": statistics.median(alone),
+            "trial_vs_run_median": statistics.median(trial) / statistics.median(alone),
+            "trial_vs_run_min": min(trial) / min(alone), "load": load}
+
+
+def tune_once(tune_file: Path, out: Path) -> dict:
+    from tvblf_cli.experiments.tune import TuneProgress, load_tune_file, run_tune
+
+    spec = load_tune_file(tune_file)
+    stamps: list[float] = []
+
+    class Clock(TuneProgress):
+        def update(self, summary, best) -> None:  # type: ignore[no-untyped-def]
+            stamps.append(time.perf_counter())
+
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    res = run_tune(spec, out, jobs=2, progress=Clock(), figures=False)
+    t1 = time.perf_counter()
+    first = spec.batch - 1  # the end of the first batch: the workers are warm from there
+    steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
+    return {"what": "tune", "trials": len(res.summaries), "end_to_end_s": t1 - t0, "steady_trials_per_s": steady,
+            "load": load}
+
+
+def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
+    from tvblf_cli.experiments.tune import load_tune_file
+
+    spec = load_tune_file(tune_file)
+    tasks = _tasks(spec, runs + 2, out / "runs")
+    ctx = mp.get_context("spawn")
+    barrier, queue = ctx.Barrier(2), ctx.Queue()
+    load = os.getloadavg()[0]
+    procs = [_spawn_with_worker_env(ctx, _ceiling_worker, (tasks[i::2], barrier, queue)) for i in range(2)]
+    results = [queue.get() for _ in procs]
+    for p in procs:
+        p.join()
+    done = sum(n for _, n in results)
+    return {"what": "ceiling", "steady_runs_per_s": done / max(t for t, _ in results), "load": load}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--trials", type=int, default=24)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args()
+    results = []
+    with tempfile.TemporaryDirectory(prefix="tvblf-bench-tune-") as tmp:
+        tmp_path = Path(tmp)
+        tune_file = _tune_file(tmp_path, args.duration, args.trials)
+        for rep in range(args.repeat):
+            order = ["ceiling", "tune", "inprocess"]
+            for what in (order if rep % 2 == 0 else order[::-1]):
+                out = tmp_path / f"{what}-r{rep}"
+                if what == "ceiling":
+                    r = ceiling_once(tune_file, args.trials - 8, out)
+                    print(f"repeat {rep} ceiling (2 plain processes): {r['steady_runs_per_s']:.3f} runs/s, "
+                          f"load {r['load']:.1f}", flush=True)
+                elif what == "tune":
+                    r = tune_once(tune_file, out)
+                    print(f"repeat {rep} tune --jobs 2: {r['steady_trials_per_s']:.3f} trials/s after the first "
+                          f"batch ({r['end_to_end_s']:.1f} s end to end), load {r['load']:.1f}", flush=True)
+                else:
+                    r = inprocess_once(tune_file, 8, out)
+                    print(f"repeat {rep} in one process: trial median {r['trial_s_median']:.3f} s, run alone "
+                          f"{r['run_s_median']:.3f} s: trial / run {r['trial_vs_run_median']:.3f} (minima "
+                          f"{r['trial_vs_run_min']:.3f}), load {r['load']:.1f}", flush=True)
+                r["repeat"] = rep
+                results.append(r)
+    ceil = statistics.median(r["steady_runs_per_s"] for r in results if r["what"] == "ceiling")
+    tune = statistics.median(r["steady_trials_per_s"] for r in results if r["what"] == "tune")
+    ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
+    print(f"medians: trial / run alone {ratio:.3f} (limit 1.3); tune --jobs 2 throughput {tune:.3f} trials/s = "
+          f"{100 * tune / ceil:.1f} % of the 2-process ceiling {ceil:.3f} runs/s (limit 90 %)")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()

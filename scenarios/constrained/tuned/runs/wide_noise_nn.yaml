@@ -1,0 +1,2 @@
+extends: [../conditions/wide_noise.yaml, ../../../../configs/constrained/methods/nn.yaml]
+name: wide_noise_nn

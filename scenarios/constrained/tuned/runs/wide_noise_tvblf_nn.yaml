@@ -1,0 +1,2 @@
+extends: [../conditions/wide_noise.yaml, ../../../../configs/constrained/methods/tvblf_nn.yaml]
+name: wide_noise_tvblf_nn
