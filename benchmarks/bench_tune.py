@@ -79,13 +79,14 @@ def _inprocess_worker(tune_file: str, reps: int, out: str, queue) -> None:  # ty
     runs.mkdir(parents=True, exist_ok=True)
     dists = {d.key: distribution(d) for d in spec.space}
     pairs = []
+    feasible: dict = {}  # as run_tune: the envelope check once per condition, not per trial
     with quiet_optuna():
         study = optuna.create_study(directions=["minimize"])
         for k in range(reps + 1):
             t0 = time.perf_counter()
             study.sampler = make_sampler(spec, k)
             trial = study.ask(fixed_distributions=dists)
-            plan = plan_trial(spec, k, trial.params, runs)
+            plan = plan_trial(spec, k, trial.params, runs, feasible)
             row = run_task(plan.tasks[0])
             outcome = judge(spec, [row])
             if outcome.values:
