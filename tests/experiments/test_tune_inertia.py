@@ -84,3 +84,19 @@ def test_every_example_tune_file_is_valid_and_each_built_in_law_has_one():
     policy = {(s.trials, s.batch, s.sampler, s.seed, s.startup, s.objective, s.constraints, len(s.conditions))
               for s in study}
     assert len(policy) == 1
+
+
+def test_the_tuned_study_claims_file_loads_and_every_run_is_valid():
+    """scenarios/constrained/tuned/claims.yaml: the schema of claims files, every run's scenario valid, and each
+    tuned run is its law's tuned method over a condition of the study."""
+    from tests.conftest import ROOT
+    from tvblf_cli.analysis.claims import expand, load_claims
+
+    folder = ROOT / "scenarios" / "constrained" / "tuned"
+    spec = load_claims(folder / "claims.yaml")
+    assert any(c.id.endswith(".tuned") for c in expand(spec))
+    for name, run in spec.runs.items():
+        loaded = load_scenario(folder / run.scenario)
+        if name.startswith("tuned_"):
+            law = name.rsplit("_", 1)[-1] if not name.endswith("tvblf_nn") else "tvblf_nn"
+            assert loaded.scenario.controller.kind == law

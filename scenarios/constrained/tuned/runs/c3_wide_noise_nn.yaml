@@ -1,0 +1,2 @@
+extends: [../conditions/wide_noise.yaml, ../methods/c3_nn.yaml]
+name: c3_wide_noise_nn

@@ -1,0 +1,2 @@
+extends: [../../../../configs/constrained/conditions/drag.yaml, ../methods/funnel.yaml]
+name: tuned_drag_funnel

@@ -1,0 +1,2 @@
+extends: [../../../../configs/constrained/conditions/drag.yaml, ../methods/ppc.yaml]
+name: tuned_drag_ppc

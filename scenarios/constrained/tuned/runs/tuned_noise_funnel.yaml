@@ -1,0 +1,2 @@
+extends: [../../../../configs/constrained/conditions/noise.yaml, ../methods/funnel.yaml]
+name: tuned_noise_funnel

@@ -1,0 +1,2 @@
+extends: [../../../../configs/constrained/conditions/noise.yaml, ../methods/ppc.yaml]
+name: tuned_noise_ppc
