@@ -79,11 +79,14 @@ def test_every_example_tune_file_is_valid_and_each_built_in_law_has_one():
     kinds = {load_scenario(load_tune_file(f, quick=True).conditions[0].path).scenario.controller.kind for f in files}
     # the built-in laws when the tune came (laws added since carry their own examples)
     assert kinds >= {"tvblf_nn", "nn", "ppc", "funnel", "pd", "computed_torque", "smc"}
-    study = [load_tune_file(f) for f in sorted((ROOT / "scenarios" / "constrained" / "tuned").glob("tune_*.yaml"))]
-    assert len(study) == 4
-    policy = {(s.trials, s.batch, s.sampler, s.seed, s.startup, s.objective, s.constraints, len(s.conditions))
-              for s in study}
-    assert len(policy) == 1
+    folder = ROOT / "scenarios" / "constrained" / "tuned"
+    for prefix, count in (("tune_", 4), ("tune_c3_", 2)):
+        study = [load_tune_file(f) for f in sorted(folder.glob(f"{prefix}*.yaml"))
+                 if prefix == "tune_c3_" or not f.name.startswith("tune_c3_")]
+        assert len(study) == count
+        policy = {(s.trials, s.batch, s.sampler, s.seed, s.startup, s.objective, s.constraints, len(s.conditions))
+                  for s in study}
+        assert len(policy) == 1, prefix
 
 
 def test_the_tuned_study_claims_file_loads_and_every_run_is_valid():
