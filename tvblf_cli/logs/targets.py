@@ -17,7 +17,7 @@ def temporary_path(final: Path) -> Path:
 def remove_stale_temporaries(final: Path) -> list[Path]:
     """Delete the hidden temporary logs ``.<name>.h5.tmp-<pid>`` beside ``final`` whose process no longer exists
     (killed, or ended by ``os._exit`` inside a law): they can never become a log. Returns what was removed."""
-    removed = []
+    removed: list[Path] = []
     prefix = f".{final.name}.tmp-"
     try:
         candidates = [p for p in final.parent.iterdir() if p.name.startswith(prefix)]
