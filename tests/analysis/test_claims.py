@@ -222,10 +222,11 @@ def test_figure_sets_and_summary_name_known_runs_and_metrics(extra, message):
             {"id": "x", "statement": "w", "expected": "reproduced", "criteria": [_CRIT]}], **extra})
 
 
-def test_shipped_study_claims_file_is_valid():
-    """scenarios/constrained/claims.yaml: every run's scenario exists, every claim is a statement, every figure set
+@pytest.mark.parametrize("name", ["constrained", "adaptive"])
+def test_shipped_study_claims_file_is_valid(name):
+    """scenarios/<study>/claims.yaml: every run's scenario exists, every claim is a statement, every figure set
     and the summary name declared runs and known metrics (ClaimsFile checks the last two)."""
-    study = PAPER.parent / "constrained"
+    study = PAPER.parent / name
     spec = load_claims(study / "claims.yaml")
     for name, run in spec.runs.items():
         assert (study / run.scenario).exists(), name

@@ -129,8 +129,24 @@ def test_high_frequency_powers_have_their_closed_form():
     assert np.all(m_hi["hf_ddq"] < 1e-6 * DDQ_AMP ** 2)
 
 
-TESTED_ELSEWHERE = {"fit_ratio", "max_band_use", "near_edge_time"}
+TESTED_ELSEWHERE = {"fit_ratio", "max_band_use", "near_edge_time", "param_err", "rms_y_err"}
 """Metrics added by the learning and constrained studies, checked on constructed signals in tests/analysis/test_metrics.py."""
+
+
+def test_parameter_estimate_metrics_read_the_laws_signals():
+    """param_err: the signal's last row in the window; rms_y_err: the RMS of controller/y_err; NaN without them
+    (param_err and rms_y_err are also checked on a slotine_li run in tests/laws/test_canon.py)."""
+    log = build()
+    m = metrics.all_metrics(log, after=AFTER)
+    assert np.all(np.isnan(m["param_err"])) and np.all(np.isnan(m["rms_y_err"]))
+    T, n = log["state/q"].shape
+    ramp = np.linspace(1.0, 0.0, T)[:, None] * np.ones(n)
+    log.data["controller/param_err"] = ramp
+    sign = np.where(np.arange(T) % 2 == 0, 1.0, -1.0)[:, None]
+    log.data["controller/y_err"] = 0.3 * sign * np.ones(n)
+    m = metrics.all_metrics(log, after=AFTER)
+    np.testing.assert_allclose(m["param_err"], 0.0, atol=1e-15)
+    np.testing.assert_allclose(m["rms_y_err"], 0.3, rtol=1e-12)
 
 
 def test_every_metric_is_covered_here():

@@ -211,3 +211,23 @@ def test_cbf_nominal_params_are_validated():
 def test_regressor_block_count_matches_the_laws_links():
     step = Stepper.of("slotine_li")
     assert int(step.law.params["C"][0]) == len(reg.links(step.law.model.model)) == N
+
+
+def test_slotine_li_logs_what_the_estimation_metrics_read(tmp_path):
+    """A short closed-loop run: param_err and rms_y_err come from the law's signals, NaN for a law without them."""
+    from tvblf_cli.analysis.metrics import all_metrics
+    from tvblf_cli.logs import read_log
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.sim.driver import run
+    from tests.conftest import ROOT
+
+    out = {}
+    for kind in ("slotine_li", "tdc"):
+        path = tmp_path / f"{kind}.yaml"
+        path.write_text(f"extends: {ROOT / 'configs' / 'article.yaml'}\nname: {kind}\nduration: 0.2\n"
+                        f"controller: {{kind: {kind}, model_error: {{mass_scale: 0.8}}}}\n")
+        loaded = load_scenario(path)
+        out[kind] = all_metrics(read_log(run(loaded, tmp_path / kind).path), after=0.1)
+    assert np.all(np.isfinite(out["slotine_li"]["param_err"])) and np.all(out["slotine_li"]["rms_y_err"] > 0)
+    np.testing.assert_allclose(out["slotine_li"]["param_err"], 0.2, atol=0.01)  # 0.2 s: barely moved from 20 %
+    assert np.all(np.isnan(out["tdc"]["param_err"])) and np.all(np.isnan(out["tdc"]["rms_y_err"]))

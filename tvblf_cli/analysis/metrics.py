@@ -42,6 +42,10 @@ METRICS: dict[str, MetricInfo] = {
     "rms_n_err": MetricInfo("estimation", "N m", "RMS of n_hat - n_true (NaN for laws without an estimate)"),
     "rms_n_true": MetricInfo("estimation", "N m", "RMS of n_true, the scale rms_n_err is judged against"),
     "fit_ratio": MetricInfo("estimation", "1", "rms_n_err / rms_n_true: 1 = nothing learned, 0 = a perfect fit"),
+    "param_err": MetricInfo("estimation", "1", "relative error of the law's physical-parameter estimate per link "
+                            "at the window's end (controller/param_err; NaN for laws without one)"),
+    "rms_y_err": MetricInfo("estimation", "N m", "RMS of the torque the parameter estimate gets wrong, "
+                            "Y (a_hat - theta) (controller/y_err; NaN for laws without one)"),
 }
 """Every key of :func:`all_metrics`, in display order, with its group, unit and one-line meaning."""
 
@@ -313,6 +317,11 @@ def all_metrics(log: RunLog, after: float = 1.0, cutoff_hz: float = 10.0) -> dic
     out["rms_n_true"] = rms(n_true)
     with np.errstate(divide="ignore", invalid="ignore"):  # NaN for laws without an estimate, inf for N = 0
         out["fit_ratio"] = np.asarray(out["rms_n_err"]) / np.asarray(out["rms_n_true"])
+    # physical-parameter laws (slotine_li): their own signals, when the log has them
+    param_err = log.data.get("controller/param_err")
+    out["param_err"] = param_err[mask][-1] if param_err is not None and not empty else nan.copy()
+    y_err = log.data.get("controller/y_err")
+    out["rms_y_err"] = rms(y_err[mask]) if y_err is not None else nan.copy()
     return {name: np.asarray(out[name], dtype=np.float64) for name in METRICS}
 
 

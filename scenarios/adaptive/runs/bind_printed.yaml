@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/bind.yaml, ../../../configs/adaptive/methods/printed.yaml]
+name: bind_printed

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/bind.yaml, ../../../configs/adaptive/methods/slotine_li.yaml]
+name: bind_slotine_li

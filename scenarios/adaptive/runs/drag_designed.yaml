@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/drag.yaml, ../../../configs/adaptive/methods/designed.yaml]
+name: drag_designed

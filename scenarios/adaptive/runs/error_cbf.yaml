@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/error.yaml, ../../../configs/adaptive/methods/cbf.yaml]
+name: error_cbf

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/noise.yaml, ../../../configs/adaptive/methods/designed.yaml]
+name: noise_designed

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/nominal.yaml, ../../../configs/adaptive/methods/cbf.yaml]
+name: nominal_cbf

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/nominal.yaml, ../../../configs/adaptive/methods/tdc.yaml]
+name: nominal_tdc

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/payload.yaml, ../../../configs/adaptive/methods/designed.yaml]
+name: payload_designed

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/payload.yaml, ../../../configs/adaptive/methods/slotine_li.yaml]
+name: payload_slotine_li

@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/payload.yaml, ../../../configs/adaptive/methods/tdc.yaml]
+name: payload_tdc
