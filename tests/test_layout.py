@@ -107,9 +107,29 @@ def test_ruff_finds_nothing():
 
     import pytest
 
-    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent)) or shutil.which("ruff")
+    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent))  # this environment's, the pinned one
     if ruff is None:
         pytest.skip("ruff is not installed (pip install '.[lint]')")
     root = PKG.parent
     res = subprocess.run([ruff, "check", "--no-cache", "."], cwd=root, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-1000:]
+
+
+def test_mypy_finds_nothing():
+    """`mypy` (pyproject.toml's [tool.mypy]) is clean, so .ci/run's type check passes; here for the same reason as
+    ruff. Its cache is shared between checkouts of this machine (a warm run takes about a second, a cold one half a
+    minute). Skipped where mypy is not installed."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+
+    import pytest
+
+    mypy = shutil.which("mypy", path=str(Path(sys.executable).parent))  # this environment's, the pinned one
+    if mypy is None:
+        pytest.skip("mypy is not installed (pip install '.[lint]')")
+    cache = os.environ.get("TVBLF_MYPY_CACHE", os.path.join(tempfile.gettempdir(), "tvblf-mypy-cache"))
+    res = subprocess.run([mypy, "--cache-dir", cache], cwd=PKG.parent, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-1000:]
