@@ -18,6 +18,7 @@ import sys
 
 CHILD = r"""
 import json, sys, tempfile
+from pathlib import Path
 from tvblf_cli.experiments import bench
 root = Path(sys.argv[1])
 scn = root / "scenarios" / "paper" / "fig1_tracking.yaml"

@@ -2,7 +2,8 @@
 
 Heavy libraries (mujoco, numba, h5py, matplotlib) are imported inside the commands so that ``--help`` and argument
 errors answer at once. A :class:`~tvblf_cli.errors.TvblfError` becomes one line on stderr and its exit code
-(2 bad input, 3 diverged, 128+signal interrupted); anything else is a bug and keeps its traceback.
+(2 bad input, 3 diverged or failed, 128+signal interrupted); 1 is a command's own negative finding (a sweep run
+failed, a verdict changed, two dynamics libraries disagree); anything else is a bug: its traceback and exit 70.
 """
 
 from __future__ import annotations
@@ -100,7 +101,17 @@ def main() -> None:
         if _is_click_error(exc):
             exc.show()  # type: ignore[attr-defined]
             sys.exit(getattr(exc, "exit_code", 2))
-        raise
+        # A bug in tvblf: its traceback, and an exit code of its own (sysexits' EX_SOFTWARE), so that exit 1 keeps
+        # its one meaning, "the command ran and its check found a difference" (docs/errors.md)
+        import traceback
+
+        traceback.print_exc()
+        _err(f"internal error ({type(exc).__name__}): a bug in tvblf; please report it with the traceback above")
+        sys.exit(INTERNAL_ERROR)
+
+
+INTERNAL_ERROR = 70
+"""Exit code of a bug in tvblf (an exception that is not a TvblfError)."""
 
 
 def _is_click_error(exc: Exception) -> bool:

@@ -348,3 +348,53 @@ def test_sys_exit_inside_control_is_a_failure_with_its_log(tmp_path, monkeypatch
     assert code == 3 and "control called sys.exit(0) (line 4)" in err and "(step 11)" in err, err
     with h5py.File(tmp_path / "out" / "case.h5") as f:
         assert f.attrs["status"] == "failed" and len(f["time"]) == 11
+
+
+# --- claims are checked before anything runs ---------------------------------------------------------------------
+
+BAD_CLAIMS = {
+    "unknown metric": ({"kind": "threshold", "run": "a", "metric": "rms_e9", "op": "<", "value": 1.0},
+                       "claim C1: unknown metric 'rms_e9'; did you mean 'rms_e1'?"),
+    "joint out of range": ({"kind": "threshold", "run": "a", "metric": "rms_e1", "joints": [9], "op": "<",
+                            "value": 1.0}, "claim C1: joints: joint 9 does not exist: run 'a' has 7 joints"),
+    "window past the end": ({"kind": "threshold", "run": "a", "metric": "rms_e1", "window": {"start": 5.0},
+                             "op": "<", "value": 1.0},
+                            "claim C1: window: starts at t = 5 s, at or after the end of run 'a' (duration 0.04 s)"),
+    "per metric unknown": ({"kind": "threshold", "run": "a", "metric": "rms_e1", "per": "rms_x", "op": "<",
+                            "value": 1.0}, "claim C1: unknown metric 'rms_x'"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CLAIMS))
+def test_a_bad_claim_is_refused_before_any_run(case, tmp_path, monkeypatch, capsys):
+    criterion, expected = BAD_CLAIMS[case]
+    scenario = write_case(tmp_path, PD_LAW)
+    claims = tmp_path / "claims.yaml"
+    claims.write_text(yaml.safe_dump({"runs": {"a": {"scenario": scenario.name}},
+                                      "claims": [{"id": "C1", "statement": "s", "expected": "reproduced",
+                                                  "criteria": [criterion]}]}, sort_keys=False))
+    out = tmp_path / "rep"
+    (out / "runs").mkdir(parents=True)
+    earlier = out / "runs" / "a.h5"
+    earlier.write_bytes(b"the earlier log")
+    code, _, err = cli_in_process(monkeypatch, capsys, "reproduce", "--claims", claims, "--out", out, "--no-figures")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert f"{claims}: {expected}" in lines[0], lines[0]
+    assert earlier.read_bytes() == b"the earlier log"
+    assert sorted(p.name for p in (out / "runs").iterdir()) == ["a.h5"]
+
+
+# --- exit codes mean one thing each ------------------------------------------------------------------------------
+
+def test_a_bug_is_a_traceback_and_exit_70_not_1(tmp_path, monkeypatch, capsys):
+    """Exit 1 is a command's own negative finding (sweep, reproduce, model); a bug has a code of its own."""
+    import tvblf_cli.scenario as scenario_room
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("a bug")
+
+    monkeypatch.setattr(scenario_room, "load_scenario", broken)
+    code, _, err = cli_in_process(monkeypatch, capsys, "validate", write_case(tmp_path, PD_LAW))
+    assert code == 70, err
+    assert "Traceback" in err and err.strip().splitlines()[-1].startswith("tvblf: error: internal error (RuntimeError)")

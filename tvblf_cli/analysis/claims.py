@@ -280,6 +280,42 @@ def _runs_of(c: Any) -> list[str]:
     return list(c.runs)
 
 
+def precheck(spec: ClaimsFile, claims_path: Path | str, runs: dict[str, tuple[int, float]]) -> None:
+    """Every criterion against the runs it reads, before any run starts: a known metric, joints of that run's arm
+    (``runs[name] = (joints, duration)``) and a window that starts before that run's end. One line naming the
+    claims file and the claim (exit 2, nothing run, nothing written)."""
+    known = [*METRICS, *TASK_METRICS]
+    for claim in expand(spec):
+        where = f"{claims_path}: claim {claim.id}"
+        for c in claim.criteria:
+            if isinstance(c, Status):
+                continue
+            metrics = [c.metric] + ([c.per] if isinstance(c, Threshold) and c.per else [])
+            for m in metrics:
+                if m not in known:
+                    import difflib
+
+                    close = difflib.get_close_matches(m, known, n=1)
+                    hint = f"did you mean '{close[0]}'? " if close else ""
+                    raise ScenarioError(f"{where}: unknown metric {m!r}; {hint}(known: {', '.join(known)})")
+            windows = [(run, c.window) for run in _runs_of(c)]
+            if isinstance(c, Ordering) and c.higher_window is not None:
+                windows[1] = (c.higher, c.higher_window)
+            for run, window in windows:
+                n, duration = runs[run]
+                if c.joints != "all":
+                    beyond = [j for j in c.joints if j > n]
+                    if beyond:
+                        raise ScenarioError(f"{where}: joints: joint {beyond[0]} does not exist: run {run!r} has {n} "
+                                            f"joints (1..{n})")
+                start, end = window.bounds(duration)
+                if start >= duration:
+                    raise ScenarioError(f"{where}: window: starts at t = {start:g} s, at or after the end of run "
+                                        f"{run!r} (duration {duration:g} s): it would have no rows")
+                if end is not None and end <= start:
+                    raise ScenarioError(f"{where}: window: ends at t = {end:g} s, not after its start ({start:g} s)")
+
+
 def load_claims(path: Path) -> ClaimsFile:
     from tvblf_cli.scenario.loading import _parse_yaml, _read_text
     from tvblf_cli.scenario.wording import format_validation_error

@@ -136,6 +136,11 @@ def run_all(spec: ClaimsFile, claims_path: Path, out: Path, quick: bool,
         if quick:
             overrides += rs.quick_overrides
         planned.append((name, load_scenario(scenario_path, overrides), str(scenario_path), overrides, use_quick))
+    # every claim against these runs' arms and durations, before anything runs or is written over
+    from tvblf_cli.analysis.claims import precheck
+
+    precheck(spec, claims_path, {name: (len(loaded.arm.joints) if loaded.arm is not None else 7,
+                                        float(loaded.scenario.duration)) for name, loaded, *_ in planned})
     ended = run_parallel([p[1] for p in planned], runs_dir, jobs, progress)
     outcomes: dict[str, RunOutcome] = {}
     logs: dict[str, RunLog] = {}
