@@ -154,6 +154,8 @@ def test_runs_of_different_arm_sizes_share_the_compiled_cache(run_cli, tmp_path)
     for name, model in (("p2", "planar2"), ("p7", "panda"), ("p2b", "planar2")):
         body = {"name": name, "duration": 0.01, "robot": {"model": model},
                 "controller": {"kind": "computed_torque", "kp": 400.0, "kd": 40.0}}
+        if model == "panda":  # sin t about 0 takes joint 4 outside its range [-3.07, -0.07]: refused before the run
+            body["trajectory"] = {"kind": "sinusoid", "offset": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]}
         (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(body))
         res = run_cli("run", tmp_path / f"{name}.yaml", "--out", tmp_path / "out", "--quiet")
         assert res.returncode == 0, res.stderr

@@ -299,22 +299,35 @@ def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None
     return result
 
 
-def reference_trajectories(n: int, duration: float, folder: Path) -> dict[str, dict[str, Any] | None]:
-    """The new reference kinds as overrides of the bench scenario (its own law), each drawing the article's
-    sin t on every joint so that the arm, the law and MuJoCo do the same work and only the evaluator differs
-    (a different motion changes the physics' cost by more than the 3 % measured: contacts, the law's activity):
-    a five-harmonic Fourier series whose first velocity amplitude is 1 (exactly sin t), the replay of sin t
-    sampled at 100 Hz from a CSV, and waypoints through sin t every 0.1 s, passed through (the velocity rule)."""
+def reference_trajectories(trajectory: Any, n: int, duration: float,
+                           folder: Path) -> dict[str, dict[str, Any] | None]:
+    """The new reference kinds as overrides of the bench scenario (its own law), each drawing the scenario's own
+    sinusoid (the article's sin t on fig1) so that the arm, the law and MuJoCo do the same work and only the
+    evaluator differs (a different motion changes the physics' cost by more than the 3 % measured: contacts, the
+    law's activity): a five-harmonic Fourier series whose first harmonic is that sinusoid (A sin(w t + phi) + c is
+    a = A w cos(phi), b = -A w sin(phi) at w_f = w; exact when every moving joint shares w), the replay of it
+    sampled at 100 Hz from a CSV, and waypoints through it every 0.1 s, passed through (the velocity rule)."""
+    from tvblf_cli.scenario.types import joint_array
+    from tvblf_cli.tasks import reference
+
     csv = folder / "bench_motion.csv"
     t = np.arange(0.0, duration + 0.01, 0.01)
-    np.savetxt(csv, np.column_stack([t] + [np.sin(t)] * n), delimiter=",",
+    np.savetxt(csv, np.column_stack([t, reference.sample(trajectory, t, n)[0]]), delimiter=",",
                header="time," + ",".join(f"q{i}" for i in range(n)))
     tw = np.round(np.arange(0.0, duration + 0.1, 0.1), 12)
+    A, w = joint_array(trajectory.amplitude, n), joint_array(trajectory.frequency, n)
+    phi, c = joint_array(trajectory.phase, n), joint_array(trajectory.offset, n)
+    moving = (A != 0) & (w != 0)
+    wf = float(np.abs(w[moving][0])) if moving.any() else 1.0
+    a = np.where(moving, A * w * np.cos(phi), 0.0)
+    b = np.where(moving, -A * w * np.sin(phi), 0.0)
+    zeros = [0.0] * 4
     return {
         "sinusoid": None,  # the scenario's own
-        "waypoints": {"kind": "waypoints", "points": [[float(np.sin(x))] * n for x in tw], "times": tw.tolist(),
-                      "rest": False},
-        "fourier": {"kind": "fourier", "base_frequency": 1.0, "a": [[1.0, 0.0, 0.0, 0.0, 0.0]]},
+        "waypoints": {"kind": "waypoints", "points": reference.sample(trajectory, tw, n)[0].tolist(),
+                      "times": tw.tolist(), "rest": False},
+        "fourier": {"kind": "fourier", "base_frequency": wf, "a": [[float(x)] + zeros for x in a],
+                    "b": [[float(x)] + zeros for x in b], "offset": c.tolist()},
         "file": {"kind": "file", "path": str(csv)},
     }
 
@@ -352,7 +365,7 @@ def reference_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None]
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-ref-") as tmp:
         folder = Path(tmp)
-        kinds = reference_trajectories(base.arm.n, n_steps * dt, folder)
+        kinds = reference_trajectories(base.scenario.trajectory, base.arm.n, n_steps * dt, folder)
         scen = {kind: _load(opts.scenario, [f"duration={n_steps * dt!r}"]
                             + ([f"trajectory={json.dumps(traj)}"] if traj is not None else []))
                 for kind, traj in kinds.items()}
