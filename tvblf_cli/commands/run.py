@@ -132,7 +132,8 @@ def _print_summary(watch: "SummaryWatch") -> None:
     console.print(f"log: {path}  ({summary.rows} rows, t = 0..{summary.t_last:g} s, wall {result.wall_time_s:.2f} s)",
                   **plain)
     if "ik_seconds" in attrs:  # a Cartesian path, converted before the run (docs/tasks.md)
-        console.print(f"inverse kinematics: {attrs['ik_instants']} control instants in {attrs['ik_seconds']:.2f} s; "
+        console.print(f"inverse kinematics: {attrs['ik_knots']} knots ({attrs['ik_knot_spacing']:g} s apart) in "
+                      f"{attrs['ik_seconds']:.2f} s; "
                       f"flange within {attrs['ik_max_position_error']:.1e} m and "
                       f"{attrs['ik_max_orientation_error']:.1e} rad of the path", **plain)
     if result.reason:

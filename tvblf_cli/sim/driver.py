@@ -477,7 +477,7 @@ def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int
                 ik_result = getattr(loaded.scenario.trajectory, "_ik", None)
                 if ik_result is not None:  # a Cartesian path: how its conversion went (docs/tasks.md)
                     r = ik_result[0]
-                    attrs.update(ik_seconds=r.seconds, ik_instants=len(r.times),
+                    attrs.update(ik_seconds=r.seconds, ik_knots=len(r.times), ik_knot_spacing=float(r.times[1] - r.times[0]),
                                  ik_max_position_error=r.max_position_error,
                                  ik_max_orientation_error=r.max_orientation_error,
                                  ik_min_singular_value=r.min_singular_value)

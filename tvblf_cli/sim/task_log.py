@@ -75,9 +75,13 @@ def flange_rows(fn, mp, dp, qpos_addr, xpos_addr, xmat_addr, Q, pos, quat):  # t
 
 
 def quat_angle(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
-    """Rotation angle (rad, in [0, pi]) between unit quaternions, row by row (either sign of either)."""
-    dot = np.abs(np.sum(qa * qb, axis=-1))
-    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+    """Rotation angle (rad, in [0, pi]) between unit quaternions, row by row (either sign of either).
+
+    From the chord, |qa - s qb| = 2 sin(angle / 4) with s the sign of their dot product: exact to rounding for
+    small angles, where 2 arccos(|qa . qb|) loses half the digits (a floor of ~3e-8 rad)."""
+    s = np.where(np.sum(qa * qb, axis=-1) < 0.0, -1.0, 1.0)[..., None]
+    chord = np.linalg.norm(qa - s * qb, axis=-1)
+    return 4.0 * np.arcsin(np.clip(0.5 * chord, 0.0, 1.0))
 
 
 class FlangeKinematics:

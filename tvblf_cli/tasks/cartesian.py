@@ -141,6 +141,12 @@ class CartesianSpec(StrictModel):
     posture_gain: float = Field(
         default=1.0, ge=0, description="Rate (1/s) at which the null-space motion pulls the joints towards the "
         "posture (redundant arms; 0: least joint velocity only)")
+    knot_every: Optional[Annotated[int, Field(ge=1, le=1000)]] = Field(
+        default=1, description="Solve the IK (and put a knot of the joint reference) at every n-th control "
+        "instant: for a smooth path the quintic Hermite between knots, with exact q, dq and ddq at them, keeps the "
+        "flange on the path to O(h^6) at every control instant, and memory and IK time shrink n-fold (a spline "
+        "through waypoints has jerk jumps there: less exact between knots; docs/tasks.md). 1 (the default): "
+        "every control instant; null: a knot every 10 ms")
     singular_tolerance: float = Field(
         default=1e-3, gt=0, description="Smallest singular value of the flange Jacobian (m or rad per rad) "
         "accepted along the path; below it the pose is called singular and the path refused")

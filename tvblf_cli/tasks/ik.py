@@ -364,6 +364,27 @@ def control_instants(scenario: Any) -> np.ndarray:
     return np.arange(max(K, 2)) * period
 
 
+KNOT_SPACING = 0.01
+"""Default spacing (s) of the joint reference's knots: at 10 ms the quintic Hermite between knots with exact q, dq,
+ddq keeps the flange within 1e-11 m of the examples' circle at every 1 ms control instant (docs/tasks.md), at a
+tenth of the IK time and memory of a knot per millisecond."""
+
+
+def knot_times(scenario: Any) -> np.ndarray:
+    """Where the IK is solved and the joint reference has its knots: every control instant, or every
+    ``knot_every``-th one (the quintic Hermite between knots with exact q, dq, ddq is within O(h^6) of the motion:
+    memory and IK time shrink by that factor, the check at every control instant still applies)."""
+    t = control_instants(scenario)
+    every = getattr(scenario.trajectory, "knot_every", 1)
+    if every is None:  # auto: a knot every KNOT_SPACING seconds, or every control instant if they are sparser
+        every = max(1, int(round(KNOT_SPACING / float(t[1] - t[0]))))
+    every = int(every)
+    if every <= 1:
+        return t
+    K = int(np.ceil((len(t) - 1) / every)) + 1
+    return np.arange(max(K, 2)) * (t[1] - t[0]) * every
+
+
 def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | None:
     """Convert a Cartesian trajectory of ``scenario`` into its joint reference for ``arm`` (once: cached on the
     spec and per process). Returns the conversion's result, or None for a joint-space trajectory."""
@@ -375,7 +396,7 @@ def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | No
     spec = scenario.trajectory
     if not isinstance(spec, CartesianSpec):
         return None
-    times = control_instants(scenario)
+    times = knot_times(scenario)
     posture = default_posture(scenario, arm)
     key = hashlib.sha256(json.dumps([spec.model_dump(mode="json"), arm.sha256, list(arm.joints), arm.ref,
                                      times[1] - times[0], len(times), posture.tolist()]).encode()).hexdigest()
@@ -395,6 +416,7 @@ def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | No
 
 def describe(result: IKResult) -> str:
     """One line for validate and run: how long the conversion took and how exactly it holds the path."""
-    return (f"inverse kinematics: {len(result.times)} control instants in {result.seconds:.2f} s; flange within "
+    spacing = float(result.times[1] - result.times[0])
+    return (f"inverse kinematics: {len(result.times)} knots ({spacing:g} s apart) in {result.seconds:.2f} s; flange within "
             f"{result.max_position_error:.1e} m and {result.max_orientation_error:.1e} rad of the path; smallest "
             f"singular value {result.min_singular_value:.3g}")
