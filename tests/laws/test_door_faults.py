@@ -398,3 +398,29 @@ def test_a_bug_is_a_traceback_and_exit_70_not_1(tmp_path, monkeypatch, capsys):
     code, _, err = cli_in_process(monkeypatch, capsys, "validate", write_case(tmp_path, PD_LAW))
     assert code == 70, err
     assert "Traceback" in err and err.strip().splitlines()[-1].startswith("tvblf: error: internal error (RuntimeError)")
+
+
+# --- runs are independent: a law file's module state is fresh for every run ----------------------------------------
+
+def test_module_state_is_fresh_for_every_run_in_one_process(tmp_path, monkeypatch, capsys):
+    """A warm process (a sweep's worker) runs the same law file again: its module-level counter starts at 0 each
+    time, so the second run is the first one's twin (it failed at "module global counter at 41" before)."""
+    law = """
+    CALLS = [0]
+
+    def control(q, dq, qd, dqd):
+        CALLS[0] += 1
+        if CALLS[0] > 41:
+            raise RuntimeError(f"module global counter at {CALLS[0]}")
+        return 400.0 * (qd - q) + 40.0 * (dqd - dq)
+    """
+    path = write_case(tmp_path, law)  # 40 steps: 41 control updates at most
+    logs = []
+    for i in range(3):
+        out = tmp_path / f"out{i}"
+        code, _, err = cli_in_process(monkeypatch, capsys, "run", path, "--out", out, "--quiet")
+        assert code == 0, err
+        logs.append(_datasets(out / "case.h5"))
+    for name, values in logs[0].items():
+        for other in logs[1:]:
+            np.testing.assert_array_equal(other[name], values, err_msg=name)

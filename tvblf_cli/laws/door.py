@@ -356,6 +356,8 @@ def prepare_controller(config: Any, arm: Arm, where: str = "controller") -> Prep
             law = source_.by_key(key)
         else:
             law = source_.load_file(config.path, label=config.path)
+            if not config.compiled:  # module state fresh for every run (a sweep's worker runs many): docs/laws.md
+                law = source_.fresh(law)
         return prepare(law, None, config.params, arm, f"{where}.params", compiled=config.compiled)
     law = registry.load(config.kind)
     if getattr(config, "model_extra", None) is not None and isinstance(config, registry._OpenConfig):

@@ -190,6 +190,28 @@ def load_file(path: str | Path, label: str | None = None) -> LawSource:
     return source
 
 
+def fresh(source: LawSource) -> LawSource:
+    """The law file imported anew: module-level state (a counter, a list of calls, a cache) starts as a fresh
+    process would have it, so each run of a sweep's warm worker is what the same run alone would be. Only for a
+    plain-Python ``control``: a compiled law cannot change its module's globals (numba freezes them), and its
+    generated entry is bound to the module first imported."""
+    if source.origin != "file" or source.path is None or hasattr(source.control, "py_func"):
+        return source
+    module = ModuleType(source.key)
+    module.__file__ = str(source.path)
+    try:
+        with exits_refused():
+            exec(compile(source.text, str(source.path), "exec"), module.__dict__)
+    except KeyboardInterrupt:
+        raise interrupted_in(source.label, "importing the law") from None
+    except BaseException as exc:  # the first import succeeded: a law whose import is not repeatable
+        raise LawError(f"{source.label}{_law_frame(exc, source.path)}: importing the law again for this run "
+                       f"raised {one_line(exc)}") from None
+    _check_module(module, source.label)
+    sys.modules[source.key] = module  # the run's module is the one a reader of sys.modules finds
+    return LawSource(module, source.label, source.origin, source.path, source.text, source.sha256, source.key)
+
+
 def _module_source(module: ModuleType, label: str, origin: str) -> LawSource:
     _check_module(module, label)
     file = getattr(module, "__file__", None)
