@@ -137,7 +137,8 @@ def test_table_json_and_csv(base, tmp_path):
     assert "a [tvblf_nn] (baseline)" in text and "ratio to baseline" in text and "== tracking ==" in text
     rows = list(csv.reader(io.StringIO(result.to_csv())))
     assert rows[0] == ["file", "scenario", "controller", "metric", "unit", "joint", "value", "ratio_to_baseline"]
-    assert len(rows) == 1 + 2 * len(metrics.METRICS) * 7  # two runs, every metric, seven joints
+    # two runs, every metric, seven joints; and the flange's metrics, one row each (joint column "flange")
+    assert len(rows) == 1 + 2 * len(metrics.METRICS) * 7 + 2 * len(metrics.TASK_METRICS)
     first = rows[1]
     assert first[:6] == [str(base), "a", "tvblf_nn", "rms_e1", "rad", "a1"] and float(first[7]) == 1.0
     assert float(first[6]) == pytest.approx(0.01, rel=1e-12)  # the construction's E1 of joint 1
@@ -165,7 +166,8 @@ def test_the_table_has_a_name_column_and_fixed_right_aligned_columns(base, tmp_p
     """The layout people cut and awk: the name column two wider than the longest run label (at least 24), then one
     right-aligned column per joint, 11 characters (every number fits), on every header, value and ratio line."""
     long = write(tmp_path / "a_rather_long_scenario_name.h5", joints=False)  # joints joint1..joint7
-    text = cmp.format_table(cmp.compare(base, [long]))
+    # the per-joint sections (the flange's section after them has one value per run, not a column per joint)
+    text = cmp.format_table(cmp.compare(base, [long])).split("\n== task")[0]
     name_w = len("a_rather_long_scenario_name [tvblf_nn]") + 2
     assert name_w > 24
     table = _table_lines(text, name_w)
@@ -174,14 +176,14 @@ def test_the_table_has_a_name_column_and_fixed_right_aligned_columns(base, tmp_p
     for ln in table:
         assert len(ln) == name_w + 11 * 7, ln
         assert ln[name_w + 10] != " " and ln[name_w + 21] != " ", ln  # right-aligned in their columns
-    short = cmp.format_table(cmp.compare(base, [base]))  # "a [tvblf_nn] (baseline)" + 2 = 25 > the minimum 24
+    short = cmp.format_table(cmp.compare(base, [base])).split("\n== task")[0]  # "a [tvblf_nn] (baseline)" + 2 = 25
     assert {len(ln) for ln in _table_lines(short, 25)} == {25 + 11 * 7}
     import h5py
 
     pd = write(tmp_path / "b.h5")
     with h5py.File(pd, "r+") as f:
         f.attrs["controller"] = "pd"
-    minimum = cmp.format_table(cmp.compare(pd, [pd]))  # "b [pd] (baseline)" + 2 = 19: the minimum 24 holds
+    minimum = cmp.format_table(cmp.compare(pd, [pd])).split("\n== task")[0]  # "b [pd] (baseline)" + 2 = 19 < 24
     assert {len(ln) for ln in _table_lines(minimum, 24)} == {24 + 11 * 7}
 
 

@@ -178,7 +178,7 @@ def compare(baseline: str | Path, runs: Sequence[str | Path], after: float = 1.0
     values = [metrics.all_metrics(metrics.restrict(log, t0, t1), after=after, cutoff_hz=cutoff_hz) for log in logs]
     tasks = [metrics.task_metrics(metrics.restrict(log, t0, t1), after=after) for log in logs]
     missing = [str(p) for p, log in zip(paths, logs) if "task/position_error" not in log.data]
-    if missing:
+    if missing and len(missing) < len(paths):  # a difference between the logs (none has it: the task rows are NaN)
         notes.append("no task/ group (a log from before tvblf logged the flange) in " + ", ".join(missing)
                      + ": its flange metrics are NaN")
     names = [log_joints(log) for log in logs]
