@@ -424,3 +424,22 @@ def test_module_state_is_fresh_for_every_run_in_one_process(tmp_path, monkeypatc
     for name, values in logs[0].items():
         for other in logs[1:]:
             np.testing.assert_array_equal(other[name], values, err_msg=name)
+
+
+def test_compare_counts_nan_positions_as_violations(tmp_path, monkeypatch, capsys):
+    """A log whose positions turn NaN (written by hand: the loop stops before logging one) is not scored as
+    never leaving the envelope."""
+    path = write_case(tmp_path, PD_LAW)
+    out = tmp_path / "out"
+    assert cli_in_process(monkeypatch, capsys, "run", path, "--out", out, "--quiet")[0] == 0
+    log = out / "case.h5"
+    with h5py.File(log, "r+") as f:
+        q = f["state/q"][()]
+        q[10:15, 2] = np.nan
+        f["state/q"][...] = q
+    from tvblf_cli.analysis import metrics
+    from tvblf_cli.logs import read_log
+
+    values = metrics.all_metrics(read_log(log, warn=False), after=0.0)
+    assert values["violations"][2] == 1 and values["violation_time"][2] == pytest.approx(5e-3)
+    assert values["violations"][0] == 0 and np.isnan(values["min_margin"][2])

@@ -170,8 +170,10 @@ NEAR_EDGE = 0.9
 
 
 def violation_stats(margin: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """(number of separate violation intervals, total violated time) per column of a (T, n) margin."""
-    bad = margin < 0.0
+    """(number of separate violation intervals, total violated time) per column of a (T, n) margin.
+
+    A NaN margin (a NaN position) counts as outside: nothing shows the joint inside its envelope there."""
+    bad = ~(margin >= 0.0)
     if bad.shape[0] == 0:
         nan = np.full(bad.shape[1:], np.nan)
         return nan, nan
