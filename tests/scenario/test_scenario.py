@@ -11,9 +11,11 @@ from tests.conftest import EXAMPLES, PAPER, ROOT
 
 
 def test_every_shipped_scenario_loads():
-    """Every YAML under scenarios/ is a valid scenario, sweep or claims file (sweeps and claims load elsewhere)."""
+    """Every YAML under scenarios/ is a valid scenario, sweep, tune or claims file (each kind loads with its own
+    reader; presets that scenarios extend live under configs/)."""
     from tvblf_cli.analysis.claims import load_claims
     from tvblf_cli.experiments.sweep import is_sweep_file, load_sweep_file
+    from tvblf_cli.experiments.tune.spec import load_tune_file
 
     files = sorted((ROOT / "scenarios").rglob("*.yaml"))
     assert files
@@ -21,6 +23,8 @@ def test_every_shipped_scenario_loads():
     for path in files:
         if path.name == "claims.yaml":
             load_claims(path)
+        elif "space" in (yaml.safe_load(path.read_text()) or {}):  # a tune file (docs/tuning.md)
+            load_tune_file(path)
         elif is_sweep_file(path):
             load_sweep_file(path)
         else:

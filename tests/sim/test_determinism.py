@@ -17,7 +17,7 @@ from tvblf_cli.scenario import Scenario, load_scenario
 from tvblf_cli.sim.driver import run
 from tests.conftest import PAPER
 
-RUN_SPECIFIC = {"created_utc", "wall_time_s"}
+RUN_SPECIFIC = {"created_utc", "wall_time_s", "task_log_seconds", "ik_seconds"}  # clocks, not results
 
 
 def _scenario(tmp_path: Path) -> Path:

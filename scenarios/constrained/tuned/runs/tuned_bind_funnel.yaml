@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/bind.yaml, ../methods/funnel.yaml]
+extends: [../../../../configs/constrained/conditions/bind.yaml, ../../../../configs/constrained/tuned/methods/funnel.yaml]
 name: tuned_bind_funnel

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/bind.yaml, ../methods/ppc.yaml]
+extends: [../../../../configs/constrained/conditions/bind.yaml, ../../../../configs/constrained/tuned/methods/ppc.yaml]
 name: tuned_bind_ppc

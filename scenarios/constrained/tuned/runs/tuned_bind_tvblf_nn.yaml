@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/bind.yaml, ../methods/tvblf_nn.yaml]
+extends: [../../../../configs/constrained/conditions/bind.yaml, ../../../../configs/constrained/tuned/methods/tvblf_nn.yaml]
 name: tuned_bind_tvblf_nn

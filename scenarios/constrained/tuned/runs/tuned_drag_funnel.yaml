@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/drag.yaml, ../methods/funnel.yaml]
+extends: [../../../../configs/constrained/conditions/drag.yaml, ../../../../configs/constrained/tuned/methods/funnel.yaml]
 name: tuned_drag_funnel

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/drag.yaml, ../methods/ppc.yaml]
+extends: [../../../../configs/constrained/conditions/drag.yaml, ../../../../configs/constrained/tuned/methods/ppc.yaml]
 name: tuned_drag_ppc

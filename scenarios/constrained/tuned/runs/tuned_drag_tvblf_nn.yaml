@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/drag.yaml, ../methods/tvblf_nn.yaml]
+extends: [../../../../configs/constrained/conditions/drag.yaml, ../../../../configs/constrained/tuned/methods/tvblf_nn.yaml]
 name: tuned_drag_tvblf_nn

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/limits.yaml, ../methods/funnel.yaml]
+extends: [../../../../configs/constrained/conditions/limits.yaml, ../../../../configs/constrained/tuned/methods/funnel.yaml]
 name: tuned_limits_funnel

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/limits.yaml, ../methods/ppc.yaml]
+extends: [../../../../configs/constrained/conditions/limits.yaml, ../../../../configs/constrained/tuned/methods/ppc.yaml]
 name: tuned_limits_ppc

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/limits.yaml, ../methods/tvblf_nn.yaml]
+extends: [../../../../configs/constrained/conditions/limits.yaml, ../../../../configs/constrained/tuned/methods/tvblf_nn.yaml]
 name: tuned_limits_tvblf_nn

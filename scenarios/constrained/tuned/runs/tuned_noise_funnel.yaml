@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/noise.yaml, ../methods/funnel.yaml]
+extends: [../../../../configs/constrained/conditions/noise.yaml, ../../../../configs/constrained/tuned/methods/funnel.yaml]
 name: tuned_noise_funnel

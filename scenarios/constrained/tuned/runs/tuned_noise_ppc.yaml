@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/noise.yaml, ../methods/ppc.yaml]
+extends: [../../../../configs/constrained/conditions/noise.yaml, ../../../../configs/constrained/tuned/methods/ppc.yaml]
 name: tuned_noise_ppc

@@ -1,2 +1,2 @@
-extends: [../../../../configs/constrained/conditions/noise.yaml, ../methods/tvblf_nn.yaml]
+extends: [../../../../configs/constrained/conditions/noise.yaml, ../../../../configs/constrained/tuned/methods/tvblf_nn.yaml]
 name: tuned_noise_tvblf_nn

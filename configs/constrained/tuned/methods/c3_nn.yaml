@@ -1,7 +1,7 @@
 # nn tuned for C3: the best feasible trial (25 of 60) of
 # `tvblf tune scenarios/constrained/tuned/tune_c3_nn.yaml --jobs 2` (tv_tau = 11970.1;
 # constraints max rms_e1 < 0.005, min_margin > 0); the other gains are the hand-matched preset's.
-extends: ../../../../configs/constrained/methods/nn.yaml
+extends: ../../methods/nn.yaml
 controller:
   kind: nn
   k1: 25.35741368228291

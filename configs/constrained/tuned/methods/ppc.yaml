@@ -1,7 +1,7 @@
 # ppc tuned for the study: the best feasible trial (88 of 100) of
 # `tvblf tune scenarios/constrained/tuned/tune_ppc.yaml --jobs 2` (rms_e1 = 0.000209369;
 # constraints min_margin > 0, max sat_fraction <= 0.05); the other gains are the hand-matched preset's.
-extends: ../../../../configs/constrained/methods/ppc.yaml
+extends: ../../methods/ppc.yaml
 controller:
   kind: ppc
   k1: 0.8435497292812711

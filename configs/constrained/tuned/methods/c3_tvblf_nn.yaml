@@ -1,7 +1,7 @@
 # tvblf_nn tuned for C3: the best feasible trial (50 of 60) of
 # `tvblf tune scenarios/constrained/tuned/tune_c3_tvblf_nn.yaml --jobs 2` (tv_tau = 9267.75;
 # constraints max rms_e1 < 0.005, min_margin > 0); the other gains are the hand-matched preset's.
-extends: ../../../../configs/constrained/methods/tvblf_nn.yaml
+extends: ../../methods/tvblf_nn.yaml
 controller:
   kind: tvblf_nn
   k1: 20.604439668365714
