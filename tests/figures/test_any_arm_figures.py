@@ -114,5 +114,5 @@ def test_compare_logs_of_different_arms(tmp_path):
     text = format_table(cmp)
     assert "has other joints than the baseline (2: shoulder, elbow)" in text and "shoulder" in text
     rows = [r.split(",") for r in cmp.to_csv().splitlines()[1:]]
-    assert {r[5] for r in rows if r[1] == "planar2"} == {"shoulder", "elbow"}
+    assert {r[5] for r in rows if r[1] == "planar2" and r[5] != "flange"} == {"shoulder", "elbow"}  # flange: task metrics
     assert json.loads(json.dumps(cmp.to_json()))["runs"][1]["joints"] == ["shoulder", "elbow"]

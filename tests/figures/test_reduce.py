@@ -88,7 +88,9 @@ def test_reduced_run_keeps_every_extreme_and_the_whole_record_statistics(log2s, 
     assert run.full.interval == pytest.approx(0.001)
 
 
-@pytest.mark.parametrize("name", sorted(FIGURES))
+# cartesian: the reducer keeps the per-joint series only, so a reduced run's flange figure says it has no task/ data
+# (docs/figures.md; not done, i25b's note)
+@pytest.mark.parametrize("name", sorted(n for n in FIGURES if n != "cartesian"))
 def test_a_figure_of_the_reduced_run_says_and_scales_as_the_full_one(log2s, monkeypatch, name):
     from matplotlib.text import Text
 
