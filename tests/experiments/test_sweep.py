@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.conftest import EXAMPLES, PAPER
@@ -141,7 +142,7 @@ def test_rerun_reuses_complete_logs_and_force_redoes_them(tmp_path, cluster):
     again = sw.run_sweep(_plan(tmp_path, axes, after=0.1), scheduler=cluster.scheduler_address)
     assert again.counts == {"completed": 4, "reused": 4}
     assert {p: p.stat().st_mtime_ns for p in logs} == stamps  # nothing rewritten
-    assert [r["metrics"] for r in again.rows] == [r["metrics"] for r in first.rows]
+    np.testing.assert_equal([r["metrics"] for r in again.rows], [r["metrics"] for r in first.rows])  # NaN == NaN
     logs[0].unlink()
     third = sw.run_sweep(_plan(tmp_path, axes, after=0.1), scheduler=cluster.scheduler_address)
     assert [r["reused"] for r in third.rows] == [r["run"] != logs[0].stem for r in third.rows]

@@ -71,11 +71,11 @@ def test_resume_after_each_status(status, reused, fresh):
     assert row["reused"] is reused, row
     if reused:
         assert _stamp(log) == before and row["status"] == status
-        assert row["metrics"] == first["metrics"]  # the metrics of the kept log, recomputed
+        np.testing.assert_equal(row["metrics"], first["metrics"])  # the kept log's metrics, recomputed (NaN == NaN)
     else:
         # an interrupted run's data stop early: it is run again, and the new log is complete
         assert _stamp(log) != before and row["status"] == "completed"
-        assert row["metrics"] == first["metrics"]  # the same scenario on the same machine: a bit-identical run
+        np.testing.assert_equal(row["metrics"], first["metrics"])  # the same scenario on the same machine: bit-identical
 
 
 @pytest.mark.parametrize("damage", ["unknown_status", "other_scenario", "not_hdf5", "empty_file"])
@@ -91,7 +91,7 @@ def test_a_log_that_is_not_this_runs_final_log_is_redone(damage, fresh):
         log.write_bytes(b"")
     row = sw.run_task(task)
     assert row["reused"] is False and row["status"] == "completed", row
-    assert row["metrics"] == first["metrics"]
+    np.testing.assert_equal(row["metrics"], first["metrics"])  # NaN metrics (laws without one) compare equal
 
 
 def test_force_redoes_a_complete_log(fresh):
