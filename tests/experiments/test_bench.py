@@ -7,11 +7,13 @@ import math
 import statistics
 
 import numpy as np
+import pytest
 
 from tvblf_cli.laws import registry
 from tests.conftest import EXAMPLES, ROOT
 
 
+@pytest.mark.slow  # every row of the bench, ~80 s on 2 cores: run with -m slow (docs/testing.md)
 def test_quick_bench_writes_wellformed_json(tmp_path, run_cli):
     out = tmp_path / "bench.json"
     # from the repository root, as a user runs it: the default scenario is scenarios/paper/fig1_tracking.yaml there

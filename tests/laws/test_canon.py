@@ -172,7 +172,11 @@ def test_cbf_conflict_takes_the_midpoint():
     np.testing.assert_allclose(out.tau, tau, rtol=0, atol=1e-9 * np.abs(tau).max())
 
 
-@pytest.mark.parametrize("nominal,params", [("pd", {"kp": 300.0, "kd": 30.0}), ("ppc", {}), ("tdc", {})])
+# The ppc and tdc nominals compile a second law inside cbf (~40 s each on 2 cores): slow, run with -m slow; pd
+# keeps the wrapped-nominal path in the default suite.
+@pytest.mark.parametrize("nominal,params", [("pd", {"kp": 300.0, "kd": 30.0}),
+                                            pytest.param("ppc", {}, marks=pytest.mark.slow),
+                                            pytest.param("tdc", {}, marks=pytest.mark.slow)])
 def test_cbf_over_a_torque_law_numpy_form(nominal, params):
     """a_nom = M^-1 (tau_nom - h), a = clip(a_nom, a_lo, a_hi), tau = tau_nom + M (a - a_nom), in numpy, with the
     nominal law's own torque from its own Stepper (same inputs, fresh state)."""
@@ -196,6 +200,7 @@ def test_cbf_over_a_torque_law_numpy_form(nominal, params):
         assert np.any(out.signals["active"] != 0.0)
 
 
+@pytest.mark.slow  # compiles a nominal law inside cbf (~30 s on 2 cores)
 def test_cbf_passes_the_nominal_estimate_and_w_bar():
     step = Stepper.of("cbf", nominal="tvblf_nn")
     assert step.law.w_bar is not None and step.law.w_bar[0] == 100.0

@@ -29,8 +29,9 @@ DATASETS = (
     ("task/position_error", 0, "m"),
     ("task/orientation_error", 0, "rad"),
 )
-BLOCK_ROWS = 65536
-"""Rows read, converted and written at a time."""
+BLOCK_ROWS = 8192
+"""Rows read, converted and written at a time: a few MB at most, so a long run's peak memory is its short run's
+(tests/experiments/test_bench.py: test_memory_does_not_grow_with_duration; 65 536 rows cost ~25 MB more)."""
 
 
 @njit(cache=True)
