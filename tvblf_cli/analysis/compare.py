@@ -11,7 +11,6 @@ import csv
 import io
 import json
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -19,7 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tvblf_cli.analysis import metrics
-from tvblf_cli.errors import LogFormatError, OutputError, TvblfError
+from tvblf_cli.errors import LogFormatError, TvblfError
 from tvblf_cli.logs import RunLog, read_log
 
 
@@ -279,30 +278,3 @@ def format_table(cmp: Comparison) -> str:
     return "\n".join(lines) + "\n"
 
 
-# ----------------------------------------------------------------------------------------------------------------
-# Files
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file renamed into place: no half-written output."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        if not path.parent.is_dir():
-            raise OutputError(f"{path}: folder {path.parent} does not exist")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write ({exc.strerror or exc})") from None
-
-
-def check_output_path(path: Path, option: str) -> None:
-    """Refuse an output path that cannot be written, before any work is done."""
-    path = Path(path)
-    if path.is_dir():
-        raise OutputError(f"{option} {path}: is a directory, expected a file name")
-    if not path.parent.is_dir():
-        raise OutputError(f"{option} {path}: folder {path.parent} does not exist")
-    if not os.access(path.parent, os.W_OK):
-        raise OutputError(f"{option} {path}: folder {path.parent} is not writable")

@@ -26,6 +26,7 @@ def compare(
     """Compare RUNS with BASELINE: tracking, constraint, chattering, effort and estimation metrics per joint."""
     from tvblf_cli.analysis import compare as cmp
     from tvblf_cli.errors import TvblfError
+    from tvblf_cli.logs.targets import check_file_target, write_text_atomic
 
     if cutoff_old is not None:  # the option's name before it became --cutoff-hz, as in tvblf sweep
         if cutoff_hz != 10.0 and cutoff_hz != cutoff_old:
@@ -34,7 +35,7 @@ def compare(
         cutoff_hz = cutoff_old
     for path, option in ((json_out, "--json"), (csv_out, "--csv")):
         if path is not None:
-            cmp.check_output_path(path, option)
+            check_file_target(path, option)
     result = cmp.compare(baseline, runs, after=after, cutoff_hz=cutoff_hz)
     texts = []
     if json_out is not None:
@@ -44,7 +45,7 @@ def compare(
     if csv_out is not None:
         texts.append((csv_out, result.to_csv()))
     for path, text in texts:
-        cmp.write_atomic(path, text)
+        write_text_atomic(path, text)
     typer.echo(cmp.format_table(result), nl=False)
     for path, _ in texts:
         typer.echo(f"wrote {path}")

@@ -9,6 +9,8 @@ from typing import Annotated, Any, Optional
 
 import typer
 
+from tvblf_cli.commands.options import Jobs, Scheduler, check_executor
+
 
 def sweep(
     target: Annotated[Path, typer.Argument(help="Base scenario YAML, or a sweep YAML file naming one and its axes",
@@ -21,12 +23,8 @@ def sweep(
                                                    help="Monte Carlo draws of the random axes")] = None,
     seed: Annotated[Optional[int], typer.Option("--seed", min=0, help="Seed of the Monte Carlo draws (default 0)",
                                                 show_default=False)] = None,
-    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1,
-                                                help="Local worker processes [default: the core count]",
-                                                show_default=False)] = None,
-    scheduler: Annotated[Optional[str], typer.Option(
-        "--scheduler", help="Run on a Dask cluster: its scheduler's address, e.g. tcp://HOST:8786 (DIR must be on a "
-                            "file system the workers share)")] = None,
+    jobs: Jobs = None,
+    scheduler: Scheduler = None,
     out: Annotated[Optional[Path], typer.Option(
         "--out", "-o", help="Sweep folder [default: outputs/sweeps/<sweep file or scenario name>]",
         show_default=False)] = None,
@@ -40,10 +38,9 @@ def sweep(
     Logs go to DIR/runs/<run>.h5, one row per run to DIR/summary.csv and DIR/summary.json. Running the same sweep
     again reuses complete logs (resume); `tvblf plot DIR` draws each metric against each axis.
     """
-    from tvblf_cli.experiments.sweep import make_spec, plan, run_sweep
+    from tvblf_cli.experiments.sweep import SweepError, make_spec, plan, run_sweep
 
-    if scheduler and jobs is not None:
-        raise _usage("--jobs sets the local worker count; with --scheduler the cluster's workers run the sweep")
+    check_executor(jobs, scheduler, "sweep", SweepError)
     spec = make_spec(target, axes or [], samples, seed)
     if out is None:
         label = spec.sweep_file.stem if spec.sweep_file else None
@@ -63,12 +60,6 @@ def sweep(
 
         raise RunsFailed(f"{result.counts['failed']} of {len(result.rows)} runs failed (status=failed, with the "
                          f"reason, in {result.summary_csv}); the other runs are complete")
-
-
-def _usage(message: str) -> Exception:
-    from tvblf_cli.experiments.sweep import SweepError
-
-    return SweepError(message)
 
 
 class _Bar:

@@ -9,18 +9,16 @@ from typing import Annotated, Any, Optional
 
 import typer
 
+from tvblf_cli.commands.options import Jobs, Scheduler, check_executor
+
 
 def tune(
     tune_file: Annotated[Path, typer.Argument(help="Tune file (YAML): scenario, space, objective, constraints, "
                                               "trials, sampler (docs/tuning.md)", show_default=False)],
     trials: Annotated[Optional[int], typer.Option("--trials", "-n", help="Budget: trials in all (replaces the "
                                                   "file's trials)", show_default=False)] = None,
-    jobs: Annotated[Optional[int], typer.Option("--jobs", "-j", min=1,
-                                                help="Local worker processes [default: the core count]",
-                                                show_default=False)] = None,
-    scheduler: Annotated[Optional[str], typer.Option(
-        "--scheduler", help="Run on a Dask cluster: its scheduler's address, e.g. tcp://HOST:8786 (DIR must be on a "
-                            "file system the workers share)")] = None,
+    jobs: Jobs = None,
+    scheduler: Scheduler = None,
     out: Annotated[Optional[Path], typer.Option(
         "--out", "-o", help="Tune folder [default: outputs/tune/<tune file name>]", show_default=False)] = None,
     force: Annotated[bool, typer.Option("--force", help="Start afresh in a DIR that holds another tune's study")] = False,
@@ -36,8 +34,7 @@ def tune(
     """
     from tvblf_cli.experiments.tune import TuneError, load_tune_file, run_tune
 
-    if scheduler and jobs is not None:
-        raise TuneError("--jobs sets the local worker count; with --scheduler the cluster's workers run the trials")
+    check_executor(jobs, scheduler, "trials", TuneError)
     if trials is not None and trials <= 0:
         raise TuneError(f"--trials: the budget must be a whole number >= 1, got {trials}")
     spec = load_tune_file(tune_file, trials=trials, quick=quick)

@@ -3,11 +3,9 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from tvblf_cli.errors import OutputError
 from tvblf_cli.figures.acceleration import plot_acceleration, plot_acceleration_error
 from tvblf_cli.figures.band import plot_band
 from tvblf_cli.figures.cartesian import plot_cartesian
@@ -16,6 +14,7 @@ from tvblf_cli.figures.learning import plot_learning
 from tvblf_cli.figures.reference import plot_reference
 from tvblf_cli.figures.style import STYLE_RC
 from tvblf_cli.figures.torque import plot_torque
+from tvblf_cli.logs.targets import atomic_target
 from tvblf_cli.figures.tracking import plot_position_error, plot_velocity_error
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -47,21 +46,12 @@ def save_figure(fig: "Figure", path: Path, fmt: str, dpi: int) -> Path:
 
     from tvblf_cli.figures.panels import layout_once
 
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with matplotlib.rc_context(getattr(fig, "_tvblf_rc", STYLE_RC)):
-            if fmt == "png" and fig.get_layout_engine() is not None and fig.dpi != dpi:
-                fig.set_dpi(dpi)  # text is measured for the layout as it will be drawn
-            layout_once(fig)  # saved in several formats: laid out once, not at each save
-            metadata = {"Software": None} if fmt == "png" else None
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write figure ({exc.strerror or exc})") from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_target(path, "write figure") as tmp, matplotlib.rc_context(getattr(fig, "_tvblf_rc", STYLE_RC)):
+        if fmt == "png" and fig.get_layout_engine() is not None and fig.dpi != dpi:
+            fig.set_dpi(dpi)  # text is measured for the layout as it will be drawn
+        layout_once(fig)  # saved in several formats: laid out once, not at each save
+        metadata = {"Software": None} if fmt == "png" else None
+        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
     return path
 
 

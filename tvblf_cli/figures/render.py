@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from tvblf_cli.errors import LogFormatError, OutputError, TvblfError
+from tvblf_cli.errors import LogFormatError, TvblfError
+from tvblf_cli.logs.targets import atomic_target
 
 if TYPE_CHECKING:  # pragma: no cover
     import mujoco
@@ -652,28 +653,21 @@ def write_video(log: "RunLog", path: Path, fps: float = 30.0, speed: float = 1.0
     windows = disturbance_windows(log.attrs)
     tag = "" if log.status in ("", "completed") else f" [{log.status.upper()}]"
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}.mp4")
     try:
-        writer = imageio.get_writer(str(tmp), fps=fps, codec="libx264", quality=7, macro_block_size=16,
-                                    ffmpeg_log_level="error")
-        try:
-            for k in rows:
-                tk = float(t[k])
-                lines = [f"{log.name}{tag}   t = {tk:.2f} s"]
-                active = _active(windows, tk)
-                if active:
-                    lines.append(", ".join(active) + " active")
-                image = scene.render(q[k], qd[k], None if dq is None else dq[k], tk)
-                writer.append_data(annotate(image, lines))
-        finally:
-            writer.close()
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write the video ({exc.strerror or exc})") from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+        with atomic_target(path, "write the video", suffix=".mp4") as tmp:  # ffmpeg picks the format by extension
+            writer = imageio.get_writer(str(tmp), fps=fps, codec="libx264", quality=7, macro_block_size=16,
+                                        ffmpeg_log_level="error")
+            try:
+                for k in rows:
+                    tk = float(t[k])
+                    lines = [f"{log.name}{tag}   t = {tk:.2f} s"]
+                    active = _active(windows, tk)
+                    if active:
+                        lines.append(", ".join(active) + " active")
+                    image = scene.render(q[k], qd[k], None if dq is None else dq[k], tk)
+                    writer.append_data(annotate(image, lines))
+            finally:
+                writer.close()
     finally:
         scene.close()
     return path
@@ -683,11 +677,6 @@ def save_png(image: np.ndarray, path: Path) -> Path:
     """Write an RGB image atomically."""
     from PIL import Image
 
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
+    with atomic_target(path, "write image") as tmp:
         Image.fromarray(image).save(tmp, format="PNG")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot write image ({exc.strerror or exc})") from None
     return path

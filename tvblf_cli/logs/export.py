@@ -14,14 +14,14 @@ The file is written to a temporary name beside the target and renamed into place
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 from typing import Iterable, Sequence
 
 import numpy as np
 
-from tvblf_cli.errors import OutputError, TvblfError
+from tvblf_cli.errors import TvblfError
 from tvblf_cli.logs.reader import RunLog, _per_joint, read_log
+from tvblf_cli.logs.targets import atomic_target, check_file_target
 
 FORMATS = ("csv", "parquet")
 
@@ -60,7 +60,7 @@ def export(path: str | Path, fmt: str, out: str | Path | None = None,
         raise TvblfError(f"export: format {fmt!r}: expected one of {', '.join(FORMATS)}")
     path = Path(path)
     target = Path(out) if out is not None else path.with_suffix(f".{fmt}")
-    _check_target(target)
+    check_file_target(target, "export:")
     if fmt == "parquet":
         try:
             import pyarrow  # noqa: F401
@@ -71,29 +71,12 @@ def export(path: str | Path, fmt: str, out: str | Path | None = None,
     log = read_log(path, ["time", *(d for d in wanted if d != "time")] if wanted is not None else None, warn=False)
     names = [d for d in wanted if d != "time"] if wanted is not None else default_datasets(log)
     header, units, values = columns(log, names)
-    tmp = target.with_name(f".{target.name}.tmp-{os.getpid()}")
-    try:
+    with atomic_target(target) as tmp:
         if fmt == "csv":
             _write_csv(tmp, header, units, values, log)
         else:
             _write_parquet(tmp, header, units, values, log)
-        os.replace(tmp, target)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(f"{target}: cannot write ({exc.strerror or exc})") from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return target
-
-
-def _check_target(target: Path) -> None:
-    if target.is_dir():
-        raise OutputError(f"export: {target} is a directory, expected a file name")
-    if not target.parent.is_dir():
-        raise OutputError(f"export: {target}: folder {target.parent} does not exist")
-    if not os.access(target.parent, os.W_OK):
-        raise OutputError(f"export: {target}: folder {target.parent} is not writable")
 
 
 def _write_csv(tmp: Path, header: list[str], units: list[str], values: list[np.ndarray], log: RunLog) -> None:

@@ -5,13 +5,57 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from tvblf_cli.errors import OutputError
 
 
-def temporary_path(final: Path) -> Path:
-    return final.with_name(f".{final.name}.tmp-{os.getpid()}")
+def temporary_path(final: Path, suffix: str = "") -> Path:
+    """The hidden temporary beside ``final`` (``.<name>.tmp-<pid><suffix>``): the pid lets a later run tell a dead
+    writer's leftover from a live one's; ``suffix`` is for writers that pick a format from the extension (ffmpeg)."""
+    return final.with_name(f".{final.name}.tmp-{os.getpid()}{suffix}")
+
+
+@contextmanager
+def atomic_target(final: Path, what: str = "write", suffix: str = "") -> Iterator[Path]:
+    """Yield a temporary path to write ``final`` through; renamed into place only when the block ends normally.
+
+    Whatever stops the block (an OS error, a bug, Ctrl-C) removes the temporary, so no half-written output is ever
+    left under the final name or beside it. An OS error becomes one line: ``<final>: cannot <what> (<reason>)``."""
+    final = Path(final)
+    tmp = temporary_path(final, suffix)
+    try:
+        yield tmp
+        os.replace(tmp, final)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise OutputError(f"{final}: cannot {what} ({exc.strerror or exc})") from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(final: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``final`` through :func:`atomic_target`; a missing folder is one line too."""
+    final = Path(final)
+    if not final.parent.is_dir():
+        raise OutputError(f"{final}: folder {final.parent} does not exist")
+    with atomic_target(final) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+def check_file_target(final: Path, label: str) -> None:
+    """Refuse, before any work, a file name that cannot be written: a folder, a missing or read-only folder.
+    ``label`` starts the message (the option or command that named the file)."""
+    final = Path(final)
+    if final.is_dir():
+        raise OutputError(f"{label} {final}: is a directory, expected a file name")
+    if not final.parent.is_dir():
+        raise OutputError(f"{label} {final}: folder {final.parent} does not exist")
+    if not os.access(final.parent, os.W_OK):
+        raise OutputError(f"{label} {final}: folder {final.parent} is not writable")
 
 
 def remove_stale_temporaries(final: Path) -> list[Path]:

@@ -7,7 +7,6 @@ import csv
 import io
 import json
 import math
-import os
 import shlex
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +16,7 @@ import numpy as np
 
 from tvblf_cli.experiments.sweep.plan import SweepPlan
 from tvblf_cli.experiments.sweep.task import metric_function
+from tvblf_cli.logs.targets import write_text_atomic
 
 
 @dataclass
@@ -98,12 +98,6 @@ def build_rows(sweep: SweepPlan, rows: list[dict[str, Any] | None]) -> tuple[lis
     return out, names, counts
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_summary(sweep: SweepPlan, raw_rows: list[dict[str, Any] | None], elapsed_s: float) -> SweepResult:
     """Write DIR/summary.csv and DIR/summary.json atomically (docs/sweeps.md describes both)."""
     rows, names, counts = build_rows(sweep, raw_rows)
@@ -170,8 +164,8 @@ def write_summary(sweep: SweepPlan, raw_rows: list[dict[str, Any] | None], elaps
     }
     out = sweep.out_dir
     csv_path, json_path = out / "summary.csv", out / "summary.json"
-    _atomic_write(csv_path, buf.getvalue())
-    _atomic_write(json_path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    write_text_atomic(csv_path, buf.getvalue())
+    write_text_atomic(json_path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
     return SweepResult(sweep, rows, csv_path, json_path, elapsed_s, counts)
 
 

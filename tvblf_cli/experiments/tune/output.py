@@ -9,12 +9,12 @@ import csv
 import io
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
 from tvblf_cli.experiments.tune.spec import TuneSpec
 from tvblf_cli.experiments.tune.trials import scenario_values
+from tvblf_cli.logs.targets import write_text_atomic
 
 TRIALS_FORMAT = 1
 
@@ -60,12 +60,6 @@ def best_of(rows: list[dict[str, Any]], spec: TuneSpec) -> list[dict[str, Any]]:
     return sorted(front, key=lambda r: (r["objective"], r["trial"]))
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _fmt(v: Any) -> str:
     if v is None:
         return ""
@@ -87,7 +81,7 @@ def write_tables(rows: list[dict[str, Any]], spec: TuneSpec, out_dir: Path) -> N
         "early_stop": spec.early_stop,
         "best": [r["trial"] for r in best], "trials": rows,
     }
-    _atomic_write(out_dir / "trials.json", json.dumps(doc, indent=1, allow_nan=False, default=str) + "\n")
+    write_text_atomic(out_dir / "trials.json", json.dumps(doc, indent=1, allow_nan=False, default=str) + "\n")
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     keys = [d.key for d in spec.space]
@@ -102,14 +96,14 @@ def write_tables(rows: list[dict[str, Any]], spec: TuneSpec, out_dir: Path) -> N
                          *[_fmt(r["params"].get(k)) for k in scaled],
                          *[_fmt(v) for v in obj], *[_fmt(v) for v in cons],
                          *[r["statuses"].get(c.name, "") for c in spec.conditions], r["reason"]])
-    _atomic_write(out_dir / "trials.csv", buf.getvalue())
+    write_text_atomic(out_dir / "trials.csv", buf.getvalue())
     if spec.multi:
         front = io.StringIO()
         w = csv.writer(front, lineterminator="\n")
         w.writerow(["trial", *keys, *spec.objective.metrics])
         for r in best:
             w.writerow([r["trial"], *[_fmt(r["values"].get(k)) for k in keys], *[_fmt(v) for v in r["objective"]]])
-        _atomic_write(out_dir / "pareto.csv", front.getvalue())
+        write_text_atomic(out_dir / "pareto.csv", front.getvalue())
     write_best(best[0] if best else None, spec, out_dir)
 
 
@@ -139,12 +133,12 @@ def best_scenario_text(row: dict[str, Any], spec: TuneSpec, condition_index: int
 def write_best(row: dict[str, Any] | None, spec: TuneSpec, out_dir: Path) -> None:
     if row is None:
         return
-    _atomic_write(out_dir / "best.yaml", best_scenario_text(row, spec, 0))
+    write_text_atomic(out_dir / "best.yaml", best_scenario_text(row, spec, 0))
     if len(spec.conditions) > 1:
         folder = out_dir / "best"
         folder.mkdir(exist_ok=True)
         for i, cond in enumerate(spec.conditions):
-            _atomic_write(folder / f"{cond.name}.yaml", best_scenario_text(row, spec, i))
+            write_text_atomic(folder / f"{cond.name}.yaml", best_scenario_text(row, spec, i))
 
 
 def write_outputs(study: Any, spec: TuneSpec, out_dir: Path, figures: bool = True) -> list[dict[str, Any]]:
