@@ -534,6 +534,17 @@ def _log_args(command: str, good: Path, log: Path, out: Path) -> list[str]:
     return ["render", str(log), "--out", str(out), "--times", "0", "--size", "320x240"]
 
 
+def _nan_except(*keep: str):  # type: ignore[no-untyped-def]
+    """An h5py visitor writing NaN over every dataset but ``keep``."""
+    import h5py
+
+    def visit(name: str, obj) -> None:  # type: ignore[no-untyped-def]
+        if isinstance(obj, h5py.Dataset) and name not in keep:
+            obj[...] = np.nan
+
+    return visit
+
+
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory):
     """A good log, a diverged one, one diverged before its first step, and every kind of bad file."""
@@ -562,6 +573,8 @@ def logs(tmp_path_factory):
         ("no_tau.h5", lambda f: f.__delitem__("control/tau")),
         ("bad_status.h5", lambda f: f.attrs.__setitem__("status", "exploded")),
         ("bad_shape.h5", lambda f: (f.__delitem__("state/q"), f.__setitem__("state/q", np.zeros(len(f["time"]))))),
+        ("all_nan.h5", lambda f: f.visititems(_nan_except())),
+        ("nan_q.h5", lambda f: f.visititems(_nan_except("time"))),
     ):
         shutil.copy(good, folder / name)
         with h5py.File(folder / name, "a") as f:
@@ -580,6 +593,7 @@ BAD_LOGS = [
     ("no_tau.h5", "no_tau.h5: dataset 'control/tau' is missing (a schema 1 log has time, state/q"),
     ("bad_status.h5", "bad_status.h5: attribute 'status' is 'exploded'; allowed: completed, diverged, failed, interrupted"),
     ("bad_shape.h5", "bad_shape.h5: dataset 'state/q' has shape"),
+    ("all_nan.h5", "all_nan.h5: dataset 'time' is nan at row 0; a run log's times are finite"),
 ]
 
 
@@ -635,3 +649,82 @@ def test_diverged_log_is_used_with_a_warning(logs, command, tmp_path, run_cli):
     assert out.exists() and list(out.iterdir())  # something was written
     if command == "compare":
         assert "div.h5 ended 'diverged'" in res.stdout  # and the table marks the run
+
+
+def test_plot_of_a_log_without_one_finite_position_is_one_line(logs, tmp_path, monkeypatch, capsys):
+    """Every dataset but time overwritten with NaN: nothing to draw, said in one line (was: matplotlib's "Axis
+    limits cannot be NaN or Inf" as a traceback once time was NaN too, and blank figures otherwise)."""
+    out = tmp_path / "out"
+    out.mkdir()
+    code, _, err = _call_main(_log_args("plot", logs / "fig1_tracking.h5", logs / "nan_q.h5", out), monkeypatch,
+                              capsys)
+    assert code == 2 and err.strip().splitlines() == [
+        f"tvblf: error: {logs / 'nan_q.h5'}: every value of state/q in the window drawn is NaN or infinite; nothing "
+        "to plot"], err
+    assert list(out.iterdir()) == []
+
+
+def _summary(**edits):
+    from tvblf_cli.experiments.sweep import SUMMARY_FORMAT
+
+    doc = {"format": SUMMARY_FORMAT, "samples": None, "metrics": ["rms_e1"], "joints": ["joint1", "joint2"],
+           "axes": [{"key": "controller.k2", "kind": "grid", "spec": "10,20", "values": [10, 20]}],
+           "runs": [{"status": "completed", "values": {"controller.k2": k}, "metrics": {"rms_e1": [0.1 * k, 0.2]}}
+                    for k in (10, 20)]}
+    for key, value in edits.items():
+        if value is None:
+            del doc[key]
+        else:
+            doc[key] = value(doc) if callable(value) else value
+    return doc
+
+
+BAD_SUMMARIES = [
+    ("no-runs", _summary(runs=None), "key 'runs' is missing or not a list"),
+    ("no-axes", _summary(axes=None), "key 'axes' is missing or not a list"),
+    ("metrics-text", _summary(metrics="rms_e1"), "'metrics' is not a list"),
+    ("axis-without-kind", _summary(axes=[{"key": "controller.k2", "values": [10, 20]}]),
+     "axes[0] needs a 'key' and a 'kind' (grid or random)"),
+    ("grid-without-values", _summary(axes=[{"key": "controller.k2", "kind": "grid"}]),
+     "axes[0] (controller.k2): a grid axis needs its 'values'"),
+    ("run-without-values", _summary(runs=lambda d: [{"status": "completed"}]), "runs[0] has no 'values'"),
+    ("run-without-the-axis", _summary(runs=lambda d: [{"status": "completed", "values": {"controller.k1": 1}}]),
+     "runs[0].values has no 'controller.k2'"),
+    ("run-off-the-grid", _summary(runs=lambda d: [{"status": "completed", "values": {"controller.k2": 15}}]),
+     "runs[0].values.controller.k2 = 15 is not one of the axis's values"),
+    ("metric-not-numbers", _summary(runs=lambda d: [{"status": "completed", "values": {"controller.k2": 10},
+                                                     "metrics": {"rms_e1": ["a", "b"]}}]),
+     "runs[0].metrics.rms_e1 is not a list of numbers"),
+]
+
+
+@pytest.mark.parametrize("name, doc, expected", BAD_SUMMARIES, ids=[b[0] for b in BAD_SUMMARIES])
+def test_plot_of_a_sweep_folder_with_a_broken_summary_is_one_line(name, doc, expected, tmp_path, monkeypatch,
+                                                                   capsys):
+    import json
+
+    folder = tmp_path / "sweep"
+    folder.mkdir()
+    (folder / "summary.csv").write_text("run\n")
+    (folder / "summary.json").write_text(json.dumps(doc))
+    out = tmp_path / "out"
+    code, _, err = _call_main(["plot", str(folder), "--out", str(out)], monkeypatch, capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
+    assert lines[0].startswith(f"tvblf: error: {folder / 'summary.json'}: {expected}"), lines[0]
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_plot_of_the_same_sweep_folder_intact_draws(tmp_path, monkeypatch, capsys):
+    """The control of the cases above: the unedited summary draws."""
+    import json
+
+    folder = tmp_path / "sweep"
+    folder.mkdir()
+    (folder / "summary.csv").write_text("run\n")
+    (folder / "summary.json").write_text(json.dumps(_summary()))
+    from tests.conftest import cli_in_process
+
+    code, stdout, err = cli_in_process(monkeypatch, capsys, "plot", folder, "--out", tmp_path / "out", "--dpi", "150")
+    assert code == 0 and err == "", err
+    assert [p.name for p in (tmp_path / "out").glob("*.png")] == ["line_rms_e1.png"]

@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from tvblf_cli.errors import LogFormatError
 from tvblf_cli.figures.catalog import ARTICLE_FIGURES, FIGURES, save_figure
 from tvblf_cli.figures.data import NEEDED, OPTIONAL, RMS_AFTER, RunData, label_runs, run_data
@@ -40,6 +42,7 @@ def load_runs(paths: Sequence[str | Path], labels: Sequence[str] | None = None, 
                 raise LogFormatError(f"{p}: the log has no rows to plot")
             run = window_run(run_data(log), start, end, p)
             run.after = after
+        _check_drawable(run, p)
         runs.append(run)
     picked = parse_joints(joints, runs)
     if picked is not None:
@@ -49,6 +52,19 @@ def load_runs(paths: Sequence[str | Path], labels: Sequence[str] | None = None, 
         runs = [select_joints(r, picked) for r in runs]
     label_runs(runs, parse_labels(labels, runs, paths))
     return runs
+
+
+def _check_drawable(run: RunData, path: str | Path) -> None:
+    """A log whose times or positions are all non-finite (NaN written over it) has nothing to draw: one line, not
+    matplotlib's "Axis limits cannot be NaN or Inf" from deep inside a figure."""
+    time = np.asarray(run.time)
+    if time.size and not np.isfinite(time).all():
+        k = int(np.flatnonzero(~np.isfinite(time))[0])
+        raise LogFormatError(f"{path}: dataset 'time' is {time[k]} at row {k}; a run log's times are finite")
+    q = run.signals.get("state/q")
+    if q is not None and np.asarray(q).size and not np.isfinite(q).any():
+        raise LogFormatError(f"{path}: every value of state/q in the window drawn is NaN or infinite; nothing to "
+                             "plot")
 
 
 def _rows(path: str | Path) -> int:

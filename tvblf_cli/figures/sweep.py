@@ -81,8 +81,50 @@ def load_sweep(folder: str | Path) -> SweepData:
         raise LogFormatError(f"{path}: unreadable sweep summary ({exc})") from None
     if not isinstance(doc, dict) or doc.get("format") != SUMMARY_FORMAT:
         raise LogFormatError(f"{path}: not a tvblf sweep summary of format {SUMMARY_FORMAT!r}")
+    _check_summary(path, doc)
     return SweepData(folder, list(doc["axes"]), list(doc["metrics"]), list(doc["joints"]), list(doc["runs"]),
                      doc.get("samples"))
+
+
+def _check_summary(path: Path, doc: dict[str, Any]) -> None:
+    """What the figures read of a summary, checked up front: a summary edited by hand or cut short is one line
+    naming the key, not a KeyError inside matplotlib code."""
+
+    def bad(what: str) -> LogFormatError:
+        return LogFormatError(f"{path}: {what}; a sweep summary written by 'tvblf sweep' has axes, metrics, joints "
+                              "and runs (docs/sweeps.md)")
+
+    for key in ("axes", "metrics", "joints", "runs"):
+        if not isinstance(doc.get(key), list):
+            raise bad(f"key {key!r} is missing or not a list" if key not in doc else f"{key!r} is not a list")
+    for key in ("metrics", "joints"):
+        if not all(isinstance(x, str) for x in doc[key]):
+            raise bad(f"{key!r} holds something other than names")
+    axes = doc["axes"]
+    for i, axis in enumerate(axes):
+        if not isinstance(axis, dict) or not isinstance(axis.get("key"), str) \
+                or axis.get("kind") not in ("grid", "random"):
+            raise bad(f"axes[{i}] needs a 'key' and a 'kind' (grid or random)")
+        if axis["kind"] == "grid" and (not isinstance(axis.get("values"), list) or not axis["values"]):
+            raise bad(f"axes[{i}] ({axis['key']}): a grid axis needs its 'values'")
+    for j, run in enumerate(doc["runs"]):
+        if not isinstance(run, dict) or not isinstance(run.get("values"), dict):
+            raise bad(f"runs[{j}] has no 'values' (the run's axis values)")
+        for axis in axes:
+            if axis["key"] not in run["values"]:
+                raise bad(f"runs[{j}].values has no {axis['key']!r}")
+            if axis["kind"] == "grid":
+                canon = json.dumps(run["values"][axis["key"]], sort_keys=True)
+                if all(json.dumps(v, sort_keys=True) != canon for v in axis["values"]):
+                    raise bad(f"runs[{j}].values.{axis['key']} = {run['values'][axis['key']]!r} is not one of the "
+                              "axis's values")
+        metrics = run.get("metrics", {})
+        if not isinstance(metrics, dict):
+            raise bad(f"runs[{j}].metrics is not a mapping of metric to per-joint values")
+        for name, values in metrics.items():
+            if values is not None and (not isinstance(values, list) or not all(
+                    v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in values)):
+                raise bad(f"runs[{j}].metrics.{name} is not a list of numbers (one per joint)")
 
 
 # ----------------------------------------------------------------------------------------------------------------

@@ -33,7 +33,10 @@ def columns(log: RunLog, names: Sequence[str]) -> tuple[list[str], list[str], li
     out_names, out_units, out_values = ["time"], ["s"], [log.time]
     for name in names:
         arr = np.asarray(log[name], dtype=np.float64)
-        unit = str(log.dataset_attrs.get(name, {}).get("units", ""))
+        attrs = log.dataset_attrs.get(name, {})
+        unit = str(attrs.get("units", ""))
+        per_joint = attrs.get("joint_units")  # an arm with slide joints: each column's own unit
+        per_joint = json.loads(per_joint) if isinstance(per_joint, (str, bytes)) else None
         if arr.ndim == 1:
             labels, cols = [name], [arr]
         else:
@@ -42,7 +45,8 @@ def columns(log: RunLog, names: Sequence[str]) -> tuple[list[str], list[str], li
             labels = [f"{name}/{h}" for h in heads]
             cols = [arr[:, j] for j in range(arr.shape[1])]
         out_names += labels
-        out_units += [unit] * len(labels)
+        out_units += ([str(u) for u in per_joint] if isinstance(per_joint, list) and len(per_joint) == len(labels)
+                      else [unit] * len(labels))
         out_values += cols
     return out_names, out_units, out_values
 

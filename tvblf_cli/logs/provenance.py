@@ -32,9 +32,16 @@ def _git_sha() -> str:
         return ""
 
 
+ARM_TEXT_IN_LOG_BYTES = 1 << 20
+"""An arm file up to this size (1 MiB) is stored whole in every log (``robot_model_text``); a larger one (up to the
+reader's 20 MB, robots/arm.py MAX_ARM_BYTES) by hash and size only: copied into every log of a sweep it would cost
+more than the runs' data. The built-in arm files are 3-7 kB."""
+
+
 def arm_attrs(arm: "Arm") -> dict[str, Any]:
-    """What makes a log self-contained about its arm: the file's text and hash, the built-in's name, the joints
-    and what tvblf read or changed (docs/log-format.md)."""
+    """What makes a log self-contained about its arm: the file's text (up to ARM_TEXT_IN_LOG_BYTES), size and hash,
+    the built-in's name, the joints and what tvblf read or changed (docs/log-format.md)."""
+    size = len(arm.text.encode("utf-8"))
     return {
         "joint_names": list(arm.joints),
         "robot_model": arm.ref,
@@ -42,7 +49,8 @@ def arm_attrs(arm: "Arm") -> dict[str, Any]:
         "robot_model_path": str(arm.path),
         "robot_model_format": arm.fmt,
         "robot_model_sha256": arm.sha256,
-        "robot_model_text": arm.text,
+        "robot_model_size": size,
+        "robot_model_text": arm.text if size <= ARM_TEXT_IN_LOG_BYTES else "",
         "robot_locked_joints": list(arm.locked),
         "robot_bodies": list(arm.bodies),
         "robot_flange_body": arm.flange_body,
@@ -79,6 +87,11 @@ def arm_of_log(attrs: Any, joints: Any = None, where: str = "log") -> "Arm":
             continue
     text = str(attrs.get("robot_model_text", "") or "")
     if not text:
+        size = attrs.get("robot_model_size")
+        if size is not None and int(size) > ARM_TEXT_IN_LOG_BYTES:
+            raise ValueError(f"{where}: its arm file {attrs.get('robot_model_path', '')} ({int(size)} bytes) is "
+                             f"stored by hash only (files over {ARM_TEXT_IN_LOG_BYTES} bytes are) and is no longer "
+                             f"there with that content (sha256 {sha[:12]}): put the file back to use this log")
         raise ValueError(f"{where}: the log names its arm file but holds no robot_model_text")
     if not _LOG_ARM_DIR:
         _LOG_ARM_DIR.append(Path(tempfile.mkdtemp(prefix="tvblf-log-arms-")))

@@ -143,6 +143,11 @@ def _read_log(path: Path, datasets: Iterable[str] | None, optional: tuple[str, .
             except (OSError, KeyError) as exc:
                 raise LogFormatError(f"{where}: dataset {name!r} is unreadable (truncated?): {exc}") from None
             ds_attrs[name] = {k: _decode(v) for k, v in fh5[name].attrs.items()}
+    times = data.get("time")
+    if times is not None and times.size and not np.isfinite(times).all():  # every figure's and metric's x axis
+        k = int(np.flatnonzero(~np.isfinite(times))[0])
+        raise LogFormatError(f"{where}: dataset 'time' is {times[k]} at row {k}; a run log's times are finite (row "
+                             "k at k x log_every x timestep)")
     return RunLog(path, attrs, data, ds_attrs)
 
 

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from tvblf_cli.engine.messages import MujocoWarnings
 from tvblf_cli.errors import ScenarioError
 
 ARMS_DIR = Path(__file__).with_name("arms")
@@ -115,12 +116,19 @@ def resolve(ref: str, base_dir: Path | None, field_path: str = "robot.model") ->
     path = Path(ref).expanduser()
     if not path.is_absolute():
         path = (base_dir or Path.cwd()) / path
+    where = f"{field_path}: " if field_path else ""
+    if path.suffix.lower() == ".xacro":
+        raise ScenarioError(f"{where}{ref!r}: {_XACRO_TEXT}")
     if path.suffix.lower() not in (".xml", ".urdf", ".mjcf"):
         close = difflib.get_close_matches(ref, list(builtins), n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ScenarioError(f"{field_path}: {ref!r} is neither a built-in arm ({', '.join(builtins)}) nor an MJCF "
+        raise ScenarioError(f"{where}{ref!r} is neither a built-in arm ({', '.join(builtins)}) nor an MJCF "
                             f"(.xml) or URDF (.urdf) file{hint}")
     return path, None
+
+
+_XACRO_TEXT = ("a xacro file (ROS macros: xacro:property, xacro:macro, ${...}); tvblf reads plain URDF or MJCF: "
+               "expand it first (e.g. `xacro arm.urdf.xacro > arm.urdf`) and give tvblf the .urdf")
 
 
 def _at(field_path: str, path: Path) -> str:
@@ -165,15 +173,27 @@ def one_line(exc: BaseException) -> str:
     return "; ".join(lines) if lines else type(exc).__name__
 
 
-def load_spec(path: Path, fmt: str, field_path: str = "robot.model") -> Any:
+def _warned(messages: list[str]) -> str:
+    """MuJoCo's warnings while it read the file (e.g. "XML contains a 'NaN'"), as a clause of tvblf's line."""
+    return f" (MuJoCo warned: {'; '.join(messages)})" if messages else ""
+
+
+def load_spec(path: Path, fmt: str, field_path: str = "robot.model", warned: list[str] | None = None) -> Any:
     """The file as a MuJoCo spec. URDF: fixed links stay bodies (``fusestatic`` off), so every link keeps its name
-    for disturbances and the flange; MuJoCo's other URDF defaults (visual geoms discarded) are kept."""
+    for disturbances and the flange; MuJoCo's other URDF defaults (visual geoms discarded) are kept.
+
+    MuJoCo's warnings while parsing go into the error's line, or into ``warned`` when the file parses (the first
+    read, :func:`read_arm`, keeps them as notes; a later parse of the same file repeats nothing)."""
     import mujoco
 
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-    except Exception as exc:  # mujoco raises ValueError for parse errors
-        raise ScenarioError(f"{_at(field_path, path)}MuJoCo cannot read it: {one_line(exc)}") from None
+    with MujocoWarnings() as mj:
+        try:
+            spec = mujoco.MjSpec.from_file(str(path))
+        except Exception as exc:  # mujoco raises ValueError for parse errors
+            raise ScenarioError(f"{_at(field_path, path)}MuJoCo cannot read it: {one_line(exc)}"
+                                f"{_warned(mj.messages)}") from None
+    if warned is not None:
+        warned.extend(mj.messages)
     if fmt == "urdf":
         spec.compiler.fusestatic = False
     if spec.compiler.discardvisual:
@@ -195,11 +215,17 @@ def _discard_visual(spec: Any) -> None:
     spec.compiler.discardvisual = False
 
 
-def compile_spec(spec: Any, path: Path, field_path: str = "robot.model") -> Any:
-    try:
-        return spec.compile()
-    except Exception as exc:  # a missing mesh, a bad inertia ...: MuJoCo's compiler says which
-        raise ScenarioError(f"{_at(field_path, path)}MuJoCo cannot compile it: {one_line(exc)}") from None
+def compile_spec(spec: Any, path: Path, field_path: str = "robot.model", warned: list[str] | None = None) -> Any:
+    """The compiled model; MuJoCo's warnings as in :func:`load_spec`."""
+    with MujocoWarnings() as mj:
+        try:
+            model = spec.compile()
+        except Exception as exc:  # a missing mesh, a bad inertia ...: MuJoCo's compiler says which
+            raise ScenarioError(f"{_at(field_path, path)}MuJoCo cannot compile it: {one_line(exc)}"
+                                f"{_warned((warned or []) + mj.messages)}") from None
+    if warned is not None:
+        warned.extend(mj.messages)
+    return model
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -344,15 +370,30 @@ def _actuator_notes(model: Any, driven: list[int]) -> list[str]:
     return ["actuators " + ", ".join(kinds)]
 
 
-def _check_equalities(model: Any, path: Path, driven: list[int], field_path: str) -> list[str]:
-    """Equality constraints that touch a driven joint are refused; others (e.g. between locked fingers) dropped."""
+def _check_equalities(model: Any, path: Path, driven: list[int], field_path: str,
+                      mimic: dict[str, str] | None = None) -> list[str]:
+    """Equality constraints that touch a driven joint are refused; others (e.g. between locked fingers) dropped.
+    A URDF's ``<mimic>`` joints are MuJoCo equality constraints: named as the file has them."""
     import mujoco
 
     notes = []
     dofs = {int(model.jnt_dofadr[j]) for j in driven}
+    mimic = mimic or {}
     for e in range(model.neq):
         etype = int(model.eq_type[e])
         ename = _name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or f"#{e}"
+        if etype == int(mujoco.mjtEq.mjEQ_JOINT):
+            pair = {_name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.eq_obj1id[e])),
+                    _name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.eq_obj2id[e]))}
+            follower = next((j for j, lead in mimic.items() if {j, lead} == pair), None)
+            if follower is not None:
+                what = f"joint {follower!r} mimics {mimic[follower]!r} (a URDF <mimic>)"
+                if any(int(model.eq_obj1id[e]) == j or int(model.eq_obj2id[e]) == j for j in driven):
+                    raise ScenarioError(
+                        f"{_at(field_path, path)}{what}; tvblf drives every joint independently: remove the "
+                        f"<mimic> element, or leave both joints out of robot.joints (locked at q = 0)")
+                notes.append(f"{what}: both locked, the mimic dropped")
+                continue
         touches = False
         if etype == int(mujoco.mjtEq.mjEQ_JOINT):
             touches = any(int(model.eq_obj1id[e]) == j or int(model.eq_obj2id[e]) == j for j in driven)
@@ -401,20 +442,54 @@ def read_arm(ref: str, joints: tuple[str, ...] | list[str] | None = None, base_d
     if key in _CACHE:
         return _CACHE[key]
     fmt = file_format(path, text)
-    spec = load_spec(path, fmt, field_path)
-    model = compile_spec(spec, path, field_path)
-    arm = _describe(model, ref, path, builtin, fmt, text, sha, wanted, field_path, joints_field)
+    mimic = _check_text(path, text, fmt, field_path)
+    warned: list[str] = []
+    spec = load_spec(path, fmt, field_path, warned)
+    model = compile_spec(spec, path, field_path, warned)
+    arm = _describe(model, ref, path, builtin, fmt, text, sha, wanted, field_path, joints_field, mimic,
+                    [f"MuJoCo warned: {w}" for w in warned])
     _CACHE[key] = arm
     return arm
 
 
+def _check_text(path: Path, text: str, fmt: str, field_path: str) -> dict[str, str]:
+    """What MuJoCo's reading would misreport, checked on the text: a xacro file (MuJoCo reads its macros as
+    unknown elements and reports a missing parent or child), and in a URDF a joint name given twice (MuJoCo
+    reports the second as having no name). Returns the URDF's mimic joints, {joint: the joint it follows}."""
+    if "xmlns:xacro" in text or "<xacro:" in text:
+        raise ScenarioError(f"{_at(field_path, path)}{_XACRO_TEXT}")
+    if fmt != "urdf":
+        return {}
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError:
+        return {}  # MuJoCo's parser says where
+    seen: dict[str, str] = {}
+    mimic: dict[str, str] = {}
+    for joint in root.findall("joint"):  # the robot's own joints (a <transmission> names joints too)
+        name = joint.get("name", "")
+        child = joint.find("child")
+        link = child.get("link", "?") if child is not None else "?"
+        if name and name in seen:
+            raise ScenarioError(f"{_at(field_path, path)}joint name {name!r} is used twice (the joints to links "
+                                f"{seen[name]!r} and {link!r}); every joint needs a name of its own")
+        seen[name] = link
+        follows = joint.find("mimic")
+        if follows is not None and follows.get("joint"):
+            mimic[name] = str(follows.get("joint"))
+    return mimic
+
+
 def _describe(model: Any, ref: str, path: Path, builtin: str | None, fmt: str, text: str, sha: str,
-              wanted: tuple[str, ...] | None, field_path: str, joints_field: str) -> Arm:
+              wanted: tuple[str, ...] | None, field_path: str, joints_field: str,
+              mimic: dict[str, str] | None = None, warned: list[str] | None = None) -> Arm:
     import mujoco
 
     driven, locked = _select_joints(model, path, wanted, field_path, joints_field)
     names = [_name(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in driven]
-    notes = _check_equalities(model, path, driven, field_path)
+    notes = list(warned or []) + _check_equalities(model, path, driven, field_path, mimic or {})
     dofs = [int(model.jnt_dofadr[j]) for j in driven]
     ranges = np.empty((len(driven), 2))
     for i, j in enumerate(driven):

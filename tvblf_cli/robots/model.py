@@ -25,7 +25,8 @@ from typing import TYPE_CHECKING, Any, Callable, Protocol
 
 import numpy as np
 
-from tvblf_cli.robots.arm import FLANGE_SITE, Arm, compile_spec, load_spec, read_arm
+from tvblf_cli.engine.messages import c_stderr, fold
+from tvblf_cli.robots.arm import FLANGE_SITE, Arm, compile_spec, load_spec, one_line, read_arm
 
 if TYPE_CHECKING:  # pragma: no cover
     import mujoco
@@ -194,10 +195,20 @@ def build_pinocchio(robot: "ArmOptions", arm: Arm | None = None,
     import pinocchio as pin
 
     arm = arm_of(robot, arm)
-    if arm.fmt == "urdf":
-        model = pin.buildModelFromUrdf(str(arm.path))
-    else:
-        model = pin.buildModelFromMJCF(str(arm.path))
+    # Pinocchio's parsers (urdfdom for URDF) print their reason to fd 2, several lines with C++ source locations,
+    # and raise a generic "does not contain a valid URDF model": the reason goes into the exception's one line.
+    with c_stderr() as printed:
+        try:
+            if arm.fmt == "urdf":
+                model = pin.buildModelFromUrdf(str(arm.path))
+            else:
+                model = pin.buildModelFromMJCF(str(arm.path))
+            failure = None
+        except Exception as exc:  # noqa: BLE001 (re-raised below with the parser's own words)
+            failure = exc
+    if failure is not None:
+        said = fold(printed)
+        raise ValueError(f"{one_line(failure)}" + (f" (urdfdom: {said})" if said else "")) from None
     if arm.locked:
         model = pin.buildReducedModel(model, [model.getJointId(name) for name in arm.locked], pin.neutral(model))
     v_index = pinocchio_indices(model, arm)

@@ -7,8 +7,8 @@ everything it simulated.
 
 from __future__ import annotations
 
+import json
 import signal
-import threading
 from functools import partial
 import time
 from dataclasses import dataclass, field
@@ -18,6 +18,7 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from tvblf_cli.engine import mjc
+from tvblf_cli.engine.messages import MujocoWarnings
 from tvblf_cli.sim import disturbances, loop, task_log
 from tvblf_cli.sim.reference_check import check_ranges
 from tvblf_cli.tasks import envelope, reference, task_envelope
@@ -41,7 +42,6 @@ reads the stop flag before every step (sim/stop.py)."""
 _CHECKED_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC", "mjWARN_BADCTRL")
 """MuJoCo warnings that end a run as diverged. MuJoCo resets the state (BADQ*) or zeroes the controls (BADCTRL) and
 carries on, so a run that ignored them would continue from a state the controller never produced."""
-MAX_KEPT_WARNINGS = 20
 
 
 @dataclass
@@ -200,6 +200,21 @@ def _check_envelope(scenario: Scenario, q0: np.ndarray, n: int, joint_names: tup
             f"({lower[0, j]:.4g}, {upper[0, j]:.4g}) at t = 0 (robot.initial.outside_envelope: allow starts it "
             "there on purpose)"
         )
+
+
+_LINEAR_UNITS = {"rad": "m", "rad/s": "m/s", "rad/s^2": "m/s^2", "N m": "N"}
+"""A slide (prismatic) joint's unit for each rotational one: its position is in m, its force in N."""
+
+
+def joint_units(columns: Sequence[tuple[str, int, str]], joint_types: Sequence[str]) -> dict[str, list[str]]:
+    """Per-joint units of the per-joint datasets, for an arm with a slide (prismatic) joint: ``units`` names the
+    hinge joints' unit (what the schema fixes, docs/log-format.md), ``joint_units`` each column's. Empty for an arm
+    of hinges alone, whose logs are as they were."""
+    if "slide" not in joint_types:
+        return {}
+    n = len(joint_types)
+    return {name: [units if t != "slide" else _LINEAR_UNITS[units] for t in joint_types]
+            for name, width, units in columns if width == n and units in _LINEAR_UNITS}
 
 
 def log_columns(plant: Plant) -> list[tuple[str, int, str]]:
@@ -362,54 +377,7 @@ def _written_input(work: np.ndarray, env: np.ndarray, names: Sequence[str]) -> s
     return "control wrote into one of its inputs; inputs are read-only"  # pragma: no cover
 
 
-_warning_sink = threading.local()
-_warning_lock = threading.Lock()
-
-
-def _dispatch_mujoco_warning(message: str) -> None:
-    """The process-wide MuJoCo warning handler: to the collector of the calling thread's run, else to stderr."""
-    sink = getattr(_warning_sink, "current", None)
-    if sink is not None:
-        sink.add(message)
-    else:
-        import sys
-
-        sys.stderr.write(f"MuJoCo warning: {str(message).strip()}\n")
-
-
-class _MujocoWarnings:
-    """Collect MuJoCo's warning messages instead of letting MuJoCo write MUJOCO_LOG.TXT into the current folder.
-
-    MuJoCo's default handler appends every warning to ``MUJOCO_LOG.TXT`` in the working directory and prints it;
-    with a user handler installed (``mujoco.set_mju_user_warning``) it calls the handler instead, in the thread
-    that raised the warning. One process-wide handler is installed on first use and left in place (restoring it
-    while another thread's run is going would lose that run's warnings); it hands each message to the collector
-    of the calling thread. The messages are kept for the log (``mujoco_warnings``, and the status reason of a
-    diverged run).
-    """
-
-    def __init__(self) -> None:
-        self.messages: list[str] = []
-        self.count = 0
-        self._outer: Any = None
-
-    def add(self, message: str) -> None:
-        self.count += 1
-        if len(self.messages) < MAX_KEPT_WARNINGS:
-            self.messages.append(str(message).strip())
-
-    def __enter__(self) -> "_MujocoWarnings":
-        import mujoco
-
-        with _warning_lock:
-            if mujoco.get_mju_user_warning() is not _dispatch_mujoco_warning:
-                mujoco.set_mju_user_warning(_dispatch_mujoco_warning)
-        self._outer = getattr(_warning_sink, "current", None)
-        _warning_sink.current = self
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        _warning_sink.current = self._outer
+_MujocoWarnings = MujocoWarnings  # the name earlier code used (now tvblf_cli/engine/messages.py)
 
 
 def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
@@ -437,7 +405,7 @@ def run(loaded: LoadedScenario, out_dir: str | Path = "outputs",
 def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int, int], None] | None,
          watch: RunWatch | None) -> RunResult:
     remove_stale_temporaries(final)
-    with _MujocoWarnings() as mj_warnings:
+    with MujocoWarnings() as mj_warnings:
         try:
             plant = build_plant(loaded.scenario, loaded.arm)
         except ScenarioError as exc:
@@ -482,6 +450,8 @@ def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int
                                  ik_max_orientation_error=r.max_orientation_error,
                                  ik_min_singular_value=r.min_singular_value)
                 writer.set_attrs(attrs)
+                for name, units in joint_units(columns, plant.arm.joint_types).items():
+                    writer.file[name].attrs["joint_units"] = json.dumps(units)
                 writer.file.require_group("controller")
                 controller_attrs = {k: v for k, v in plant.controller.attrs.items() if k not in ("model", "data")}
                 writer.set_attrs({"kind": loaded.scenario.controller.kind, **controller_attrs}, where="controller")
