@@ -1,6 +1,6 @@
 """The cost of a tune's trial and a tune's throughput (issue 26; docs/tuning.md, Speed).
 
-    python benchmarks/bench_tune.py [--duration 10] [--trials 24] [--repeat 2] [--json FILE]
+    python benchmarks/bench_tune.py [--duration 10] [--trials 24] [--repeat 2] [--lags 1,2] [--json FILE]
 
 On scenarios/constrained/runs/bind_ppc.yaml (PPC in the binding funnel; ``--duration`` s), a space of PPC's two
 gains, TPE, batch 8:
@@ -12,6 +12,8 @@ gains, TPE, batch 8:
 - throughput with --jobs 2: ``run_tune`` on a LocalCluster of 2 workers, trials per second between the end of the
   first batch (workers warm) and the last; against the ceiling: the same sweep task run by 2 plain, pre-warmed
   processes started together, without Dask or Optuna (benchmarks/bench_sweep.py's ceiling), on trials' tasks.
+  ``--lags 1,2`` measures both schedules of run.py, interleaved: 1 the batch barrier of studies made before
+  2026-12-24, 2 the pipeline (two batches in flight) of new studies.
 
 The machine is shared with other jobs: the measurements alternate (ceiling, tune, in-process; the order reversed in
 every other repeat), each with the load average before it; report the medians and the spread.
@@ -118,8 +120,12 @@ def inprocess_once(tune_file: Path, reps: int, out: Path) -> dict:
             "trial_vs_run_min": min(trial) / min(alone), "load": load}
 
 
-def tune_once(tune_file: Path, out: Path) -> dict:
+def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
+    """``lag`` 2: the pipelined schedule of new studies; 1: the batch barrier of tunes before it (run.py)."""
     from tvblf_cli.experiments.tune import TuneProgress, load_tune_file, run_tune
+    from tvblf_cli.experiments.tune import run as run_module
+
+    run_module.LAG = lag  # read when the study is created (study.open_study)
 
     spec = load_tune_file(tune_file)
     stamps: list[float] = []
@@ -134,8 +140,8 @@ def tune_once(tune_file: Path, out: Path) -> dict:
     t1 = time.perf_counter()
     first = spec.batch - 1  # the end of the first batch: the workers are warm from there
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
-    return {"what": "tune", "trials": len(res.summaries), "end_to_end_s": t1 - t0, "steady_trials_per_s": steady,
-            "load": load}
+    return {"what": f"tune-lag{lag}", "trials": len(res.summaries), "end_to_end_s": t1 - t0,
+            "steady_trials_per_s": steady, "load": load}
 
 
 def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
@@ -159,23 +165,25 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--trials", type=int, default=24)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--lags", default="2", help="schedules measured, e.g. 1,2: the barrier against the pipeline")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
+    lags = [int(x) for x in args.lags.split(",")]
     results = []
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-tune-") as tmp:
         tmp_path = Path(tmp)
         tune_file = _tune_file(tmp_path, args.duration, args.trials)
         for rep in range(args.repeat):
-            order = ["ceiling", "tune", "inprocess"]
+            order = ["ceiling", *[f"tune-lag{lag}" for lag in lags], "inprocess"]
             for what in (order if rep % 2 == 0 else order[::-1]):
                 out = tmp_path / f"{what}-r{rep}"
                 if what == "ceiling":
                     r = ceiling_once(tune_file, args.trials - 8, out)
                     print(f"repeat {rep} ceiling (2 plain processes): {r['steady_runs_per_s']:.3f} runs/s, "
                           f"load {r['load']:.1f}", flush=True)
-                elif what == "tune":
-                    r = tune_once(tune_file, out)
-                    print(f"repeat {rep} tune --jobs 2: {r['steady_trials_per_s']:.3f} trials/s after the first "
+                elif what.startswith("tune"):
+                    r = tune_once(tune_file, out, int(what.removeprefix("tune-lag")))
+                    print(f"repeat {rep} {what} --jobs 2: {r['steady_trials_per_s']:.3f} trials/s after the first "
                           f"batch ({r['end_to_end_s']:.1f} s end to end), load {r['load']:.1f}", flush=True)
                 else:
                     r = inprocess_once(tune_file, 8, out)
@@ -185,10 +193,12 @@ def main() -> None:
                 r["repeat"] = rep
                 results.append(r)
     ceil = statistics.median(r["steady_runs_per_s"] for r in results if r["what"] == "ceiling")
-    tune = statistics.median(r["steady_trials_per_s"] for r in results if r["what"] == "tune")
     ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
-    print(f"medians: trial / run alone {ratio:.3f} (limit 1.3); tune --jobs 2 throughput {tune:.3f} trials/s = "
-          f"{100 * tune / ceil:.1f} % of the 2-process ceiling {ceil:.3f} runs/s (limit 90 %)")
+    print(f"medians: trial / run alone {ratio:.3f} (limit 1.3)")
+    for lag in lags:
+        tune = statistics.median(r["steady_trials_per_s"] for r in results if r["what"] == f"tune-lag{lag}")
+        print(f"  tune --jobs 2, lag {lag}: {tune:.3f} trials/s = {100 * tune / ceil:.1f} % of the 2-process "
+              f"ceiling {ceil:.3f} runs/s (limit 90 %)")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 

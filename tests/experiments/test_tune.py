@@ -5,6 +5,7 @@ early-stopped trials. Short runs (0.4 s of the article's Fig. 1) and a handful o
 
 from __future__ import annotations
 
+import contextlib
 import json
 import signal
 import subprocess
@@ -51,12 +52,39 @@ def cluster():
         yield lc
 
 
+@contextlib.contextmanager
+def _study_ops():
+    """The asks and tells every study sees meanwhile, in order ("ask 3", "tell 0", ...)."""
+    import optuna
+
+    ops: list[str] = []
+    ask, tell = optuna.Study.ask, optuna.Study.tell
+
+    def spy_ask(self, *a, **k):
+        trial = ask(self, *a, **k)
+        ops.append(f"ask {trial.number}")
+        return trial
+
+    def spy_tell(self, trial, *a, **k):
+        ops.append(f"tell {trial if isinstance(trial, int) else trial.number}")
+        return tell(self, trial, *a, **k)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(optuna.Study, "ask", spy_ask)
+        mp.setattr(optuna.Study, "tell", spy_tell)
+        yield ops
+
+
 @pytest.fixture(scope="module")
 def reference(cluster, tmp_path_factory):
-    """The 6-trial tune of the default file, uninterrupted, on the module's two workers."""
+    """The 6-trial tune of the default file, uninterrupted, on the module's two workers; its ``ops``: the asks and
+    tells the study saw, in order."""
     tmp = tmp_path_factory.mktemp("reference")
-    return tu.run_tune(tu.load_tune_file(_file(tmp, trials=6)), tmp / "out", scheduler=cluster.scheduler_address,
-                       figures=False)
+    with _study_ops() as ops:
+        res = tu.run_tune(tu.load_tune_file(_file(tmp, trials=6)), tmp / "out", scheduler=cluster.scheduler_address,
+                          figures=False)
+    res.ops = ops
+    return res
 
 
 def _params(out: Path) -> list[dict]:
@@ -141,6 +169,31 @@ def test_same_file_and_seed_give_the_same_trials_whatever_jobs(tmp_path, referen
     assert [s["params"] for s in c.summaries] != [s["params"] for s in a.summaries]
 
 
+def test_two_batches_are_in_flight_and_results_are_told_in_trial_order(reference):
+    """The study sees one fixed sequence, whatever the workers do (batch 2): batches 0 and 1 asked, then batch k+2
+    asked right after batch k is told. So batch 1's runs go on while batch 0's last one finishes (no barrier), and
+    a trial that finished early waits, untold, for the ones before it."""
+    assert reference.ops == ["ask 0", "ask 1", "ask 2", "ask 3", "tell 0", "tell 1", "ask 4", "ask 5",
+                             "tell 2", "tell 3", "tell 4", "tell 5"]
+    assert [s["state"] for s in reference.summaries] == ["complete"] * 6
+
+
+def test_a_study_made_before_the_pipeline_keeps_its_batch_barrier(tmp_path, cluster, monkeypatch):
+    """A journal without the lag attribute (written by the batch-barrier schedule) is resumed by that schedule,
+    batch k+1 asked only once batch k is told, so its trials stay the ones it would have had."""
+    import optuna
+
+    from tvblf_cli.experiments.tune import run as run_module
+
+    with tu.study.quiet_optuna():
+        assert run_module.study_lag(optuna.create_study()) == 1
+    monkeypatch.setattr(run_module, "LAG", 1)
+    with _study_ops() as ops:
+        tu.run_tune(tu.load_tune_file(_file(tmp_path, trials=4)), tmp_path / "out",
+                    scheduler=cluster.scheduler_address, figures=False)
+    assert ops == ["ask 0", "ask 1", "tell 0", "tell 1", "ask 2", "ask 3", "tell 2", "tell 3"]
+
+
 @pytest.mark.parametrize("kind", ["random", "cmaes"])
 def test_each_sampler_is_seeded(kind, tmp_path, cluster):
     path = _file(tmp_path, trials=4, sampler={"kind": kind, "seed": 1, "startup": 1})
@@ -160,13 +213,15 @@ def _wait_for(cond, timeout: float) -> bool:
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
-def test_interrupt_or_kill_of_the_client_then_resume_gives_the_uninterrupted_trials(sig, tmp_path, reference):
+def test_interrupt_or_kill_of_the_client_then_resume_gives_the_uninterrupted_trials(sig, tmp_path, reference,
+                                                                                     cluster):
     """A real Ctrl-C (exit 130, tables written) or SIGKILL (nothing tidied: trials left RUNNING in the journal) of a
     running `tvblf tune`, sent once the first run's log exists; the same command then finishes the tune. Every
     trial number is told once, and the trials equal those of an uninterrupted tune of the same file."""
     path = _file(tmp_path, trials=6)
     out = tmp_path / "out"
-    args = [sys.executable, "-m", "tvblf_cli", "tune", str(path), "--out", str(out), "--jobs", "1", "--no-figures"]
+    args = [sys.executable, "-m", "tvblf_cli", "tune", str(path), "--out", str(out), "--scheduler",
+            cluster.scheduler_address, "--no-figures"]
     proc = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert _wait_for(lambda: any((out / "runs").glob("t*.h5")), 240)
@@ -184,16 +239,92 @@ def test_interrupt_or_kill_of_the_client_then_resume_gives_the_uninterrupted_tri
     doc = json.loads((out / "trials.json").read_text())
     assert [t["trial"] for t in doc["trials"]] == list(range(6))
     assert all(t["state"] == "complete" for t in doc["trials"])
+    trials = _journal_trials(out)
+    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)  # none told twice, none extra
+    assert [t["params"] for t in doc["trials"]] == [s["params"] for s in reference.summaries]
+    assert [t["objective"] for t in doc["trials"]] == [s["objective"] for s in reference.summaries]
+
+
+def _journal_trials(out: Path) -> list:
     import optuna
 
     from tvblf_cli.experiments.tune.study import STUDY_FILE, quiet_optuna
 
     with quiet_optuna():
         storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(out / STUDY_FILE)))
-        trials = optuna.load_study(study_name="tvblf-tune", storage=storage).get_trials()
-    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)  # none told twice, none extra
-    assert [t["params"] for t in doc["trials"]] == [s["params"] for s in reference.summaries]
-    assert [t["objective"] for t in doc["trials"]] == [s["objective"] for s in reference.summaries]
+        return optuna.load_study(study_name="tvblf-tune", storage=storage).get_trials()
+
+
+def test_a_worker_killed_mid_run_loses_nothing_and_counts_no_trial_twice(tmp_path, reference, cluster):
+    """SIGKILL of a worker process while it writes a run's log (its hidden temporary log names its pid): the
+    nanny restarts it, the scheduler runs the task again, and the tune completes with the uninterrupted trials,
+    each told once."""
+    import os
+    import threading
+
+    from distributed import Client
+
+    with Client(cluster.scheduler_address) as c:
+        workers = set(c.run(os.getpid).values())
+    out = tmp_path / "out"
+    killed: list[str] = []
+
+    def kill_one() -> None:
+        end = time.time() + 120
+        while time.time() < end:
+            for tmp in (out / "runs").glob(".t*.h5.tmp-*"):
+                pid = int(tmp.name.rsplit("-", 1)[1])
+                if pid in workers and tmp.name.startswith(".t0001"):
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(tmp.name)
+                    return
+            time.sleep(0.002)
+
+    killer = threading.Thread(target=kill_one, daemon=True)
+    killer.start()
+    res = tu.run_tune(tu.load_tune_file(_file(tmp_path, trials=6)), out, scheduler=cluster.scheduler_address,
+                      figures=False)
+    killer.join()
+    assert killed, "no run of trial 1 was seen writing its log"
+    assert [s["state"] for s in res.summaries] == ["complete"] * 6, [s["reason"] for s in res.summaries]
+    assert [s["params"] for s in res.summaries] == [s["params"] for s in reference.summaries]
+    assert [s["objective"] for s in res.summaries] == [s["objective"] for s in reference.summaries]
+    trials = _journal_trials(out)
+    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)
+
+
+def test_the_wall_time_budget_stops_at_a_batch_boundary_and_a_rerun_resumes(tmp_path, reference, cluster,
+                                                                            monkeypatch):
+    """`timeout: 600`, and the tune's clock jumps past it once trial 0 is told: no trial is asked after that, the
+    batch being told (trials 0, 1) is finished, the next one (2, 3: already asked and running) is left RUNNING in
+    the journal. The same file again finishes the tune: the uninterrupted trials, none told twice."""
+    import types
+
+    from tvblf_cli.experiments.tune import run as run_module
+
+    path = _file(tmp_path, trials=6, timeout=600)
+    out = tmp_path / "out"
+    jump = [0.0]
+
+    class Jump(tu.TuneProgress):
+        def update(self, summary, best) -> None:
+            if summary["trial"] == 0:
+                jump[0] = 1e4
+
+    clock = types.SimpleNamespace(perf_counter=lambda: time.perf_counter() + jump[0], sleep=time.sleep)
+    monkeypatch.setattr(run_module, "time", clock)
+    res = tu.run_tune(tu.load_tune_file(path), out, scheduler=cluster.scheduler_address, progress=Jump(),
+                      figures=False)
+    assert res.timed_out and res.told == 2
+    assert [s["state"] for s in res.summaries] == ["complete", "complete", "running", "running"]
+    assert "running" in (out / "trials.csv").read_text()
+    jump[0] = 0.0
+    again = tu.run_tune(tu.load_tune_file(path), out, scheduler=cluster.scheduler_address, figures=False)
+    assert not again.timed_out and again.told == 4
+    assert [s["params"] for s in again.summaries] == [s["params"] for s in reference.summaries]
+    assert [s["objective"] for s in again.summaries] == [s["objective"] for s in reference.summaries]
+    trials = _journal_trials(out)
+    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.conftest import PAPER, main_in_process
+from tests.conftest import EXAMPLES, PAPER, main_in_process
 from tvblf_cli.experiments.tune.inertia import ARTICLE_VELOCITY_PER_WBAR, inertia_along, suggestions
 from tvblf_cli.scenario import load_scenario
 
@@ -67,6 +67,27 @@ def test_the_cli_prints_the_table_and_a_bad_scenario_is_one_line(monkeypatch, ca
     assert "funnel:" in res.output and "MuJoCo and Pinocchio agree on the diagonal" in res.output
     code, err = main_in_process(monkeypatch, capsys, "model", "iiwa14", "--along", tmp_path / "none.yaml")
     assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_validate_prints_the_same_table_as_yaml_comments():
+    """`tvblf validate` shares the table with `tvblf model --along`: the same lines, each a YAML comment, so its
+    output stays a scenario that loads."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from tvblf_cli.cli import app
+
+    planar = EXAMPLES / "arms" / "planar2_tvblf_nn.yaml"
+    val = CliRunner().invoke(app, ["validate", str(planar)])
+    assert val.exit_code == 0, val.output
+    model = CliRunner().invoke(app, ["model", "planar2", "--along", str(planar)])
+    assert model.exit_code == 0, model.output
+    table = model.output[model.output.index("M(q) diagonal along the reference"):].strip().splitlines()
+    assert len(table) > 10 and "suggested W̄" in model.output
+    lines = val.output.splitlines()
+    start = lines.index(f"# {table[0]}")
+    assert lines[start:start + len(table)] == [f"# {line}".rstrip() for line in table]
+    assert yaml.safe_load(val.output)["robot"]["model"] == "planar2"
 
 
 def test_every_example_tune_file_is_valid_and_each_built_in_law_has_one():

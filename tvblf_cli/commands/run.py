@@ -164,7 +164,9 @@ def _print_disturbance_windows(console: object, windows: list[Any], joints: list
 
 
 def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
-    """Check SCENARIO (and overrides) without running it; print the resolved scenario."""
+    """Check SCENARIO (and overrides) without running it; print the resolved scenario, then as YAML comments what
+    was read from the arm and M(q)'s diagonal along the reference with a suggested W̄ and search ranges (the table
+    of `tvblf model ARM --along SCENARIO`, docs/tuning.md)."""
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.sim.driver import build_plant
 
@@ -208,6 +210,11 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
         from tvblf_cli.tasks.ik import describe
 
         typer.echo(f"# {describe(ik_result[0])}")
+    # M(q) along this reference, a W̄ and search ranges: what `tvblf model ARM --along SCENARIO` prints
+    from tvblf_cli.experiments.tune.inertia import inertia_along, report as inertia_report
+
+    typer.echo("".join(f"# {line}\n" for line in inertia_report(inertia_along(loaded), str(scenario)).splitlines()),
+               nl=False)
 
 
 def reference_warnings(loaded: Any) -> list[str]:

@@ -1,16 +1,21 @@
-"""Running a tune: batches of trials asked from the study, their runs on the sweep's Dask executor, the results
-told back in trial order; resumable at any point (docs/tuning.md).
+"""Running a tune: trials asked from the study in batches, their runs on the sweep's Dask executor, the results
+told back in trial order, two batches in flight; resumable at any point (docs/tuning.md).
 
-The loop, per batch of ``batch`` trial numbers [b*B, (b+1)*B)::
+The schedule is one fixed sequence of study operations, whatever --jobs, the cluster or the order in which runs
+finish (``lag`` = 2 batches of ``batch`` = B trials)::
 
-    ask every number of the batch not yet in the study (a fresh sampler seeded by (seed, number) for each)
-    run every RUNNING trial of the batch: one sweep task per condition (a complete log is reused)
-    tell them in number order; rewrite DIR/trials.csv, .json and best.yaml
+    ask batches 0 .. lag-1
+    for k = 0, 1, ...:   tell batch k (in trial order)  ->  ask batch k + lag
 
-A client that died (SIGKILL, power) leaves its batch's trials RUNNING in the journal: the next start finds them
-there, asks the rest of their batch exactly as the dead client would have (the same trials are RUNNING at each
-ask), and runs them again, which reuses every log that was complete. Ctrl-C tells nothing of the batch it stops;
-the same holds. So a trial is told once, and an interrupted tune gives the trials an uninterrupted one gives.
+Trial numbers are asked only when the told count reaches a batch boundary, and a result is told only when every
+trial before it has been: a trial finished early waits, unreported, so the sampler never sees timing-dependent
+state. Meanwhile the workers run batch k+1 while batch k's last runs finish: no barrier (with lag 1, the schedule
+of tunes made before it, every batch waited for its slowest run).
+
+A client that died (SIGKILL, power) leaves trials RUNNING in the journal and a prefix of that sequence done: the
+told count says where it stopped, so the next start asks what the dead client would have asked next, runs the
+RUNNING trials again (which reuses every complete log) and tells them in order. Ctrl-C tells nothing more; the same
+holds. So a trial is told once, and an interrupted tune gives the trials an uninterrupted one gives.
 """
 
 from __future__ import annotations
@@ -18,13 +23,17 @@ from __future__ import annotations
 import secrets
 import signal
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from tvblf_cli.errors import Interrupted
 from tvblf_cli.experiments.tune.spec import TuneError, TuneSpec
-from tvblf_cli.experiments.tune.trials import judge, plan_trial
+from tvblf_cli.experiments.tune.trials import TrialPlan, judge, plan_trial
+
+LAG = 2
+"""Batches in flight in a new study: batch k+2 is asked once batch k is told. 2 keeps every worker busy up to
+``batch`` workers; more would let the sampler see less of the results at each ask for no gain at 2 workers."""
 
 
 class TuneProgress:
@@ -90,13 +99,10 @@ def run_tune(spec: TuneSpec, out_dir: Path, jobs: int | None = None, scheduler: 
                 if flag.signum is None and _pending(study, spec):
                     from tvblf_cli.experiments.sweep.execute import dask_client
 
-                    feasible: dict[str, None] = {}
+                    deadline = None if spec.timeout is None else started + spec.timeout
                     with dask_client(jobs, scheduler) as client:
-                        while flag.signum is None and _pending(study, spec):
-                            if spec.timeout is not None and time.perf_counter() - started > spec.timeout:
-                                timed_out = True
-                                break
-                            told += _run_batch(client, study, spec, runs_dir, flag, progress, feasible)
+                        pipe = _Pipeline(client, study, spec, runs_dir, flag, progress)
+                        told, timed_out = pipe.run(deadline)
             finally:
                 progress.close()
                 summaries = output.write_outputs(study, spec, out_dir, figures=figures and flag.signum is None)
@@ -115,69 +121,181 @@ def _pending(study: Any, spec: TuneSpec) -> bool:
     return len(trials) < spec.trials or any(not _finished(t.state) for t in trials)
 
 
-def _run_batch(client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: Any, progress: TuneProgress,
-               feasible: dict[str, None]) -> int:
+def study_lag(study: Any) -> int:
+    """The batches in flight of this study: stored when it was created; a study without it was made by the
+    batch-barrier schedule (lag 1) and is resumed by it, so its trials stay the ones it would have had."""
+    return int(study.user_attrs.get("lag", 1))
+
+
+@dataclass
+class _InFlight:
+    """A trial asked and submitted: its plan, its runs' futures, and the rows of those finished."""
+
+    trial: Any
+    plan: TrialPlan
+    futures: dict[Any, str] = field(default_factory=dict)
+    rows: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def done(self) -> bool:
+        return len(self.rows) == len(self.plan.tasks)
+
+
+class _Pipeline:
+    """The schedule of the module docstring on one Dask client."""
+
+    def __init__(self, client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: Any,
+                 progress: TuneProgress) -> None:
+        from distributed import as_completed
+
+        from tvblf_cli.experiments.tune.study import distribution
+
+        self.client, self.study, self.spec, self.runs_dir = client, study, spec, runs_dir
+        self.flag, self.progress = flag, progress
+        self.lag = study_lag(study)
+        self.dists = {d.key: distribution(d) for d in spec.space}
+        self.feasible: dict[str, None] = {}  # the envelope checks, memoised over the tune (plan_trial)
+        self.tag = secrets.token_hex(4)
+        self.inflight: dict[int, _InFlight] = {}
+        self.by_future: dict[Any, int] = {}
+        self.pending = as_completed()
+        trials = study.get_trials(deepcopy=False)
+        self.asked = len(trials)
+        # told in trial order: the told trials are a prefix of the numbers
+        self.next_tell = next((t.number for t in trials if not _finished(t.state)), self.asked)
+
+    def target(self) -> int:
+        """How many trials the schedule has asked once ``next_tell`` trials are told."""
+        b = self.spec.batch
+        return min(self.spec.trials, (self.next_tell // b + self.lag) * b)
+
+    def run(self, deadline: float | None) -> tuple[int, bool]:
+        """Ask, run and tell until the budget is told, a signal, or the deadline (then no trial is asked, the batch
+        being told is finished and the next one's runs are cancelled: its trials stay RUNNING for a resume, which
+        reuses their complete logs). Returns (trials told, whether the deadline stopped it)."""
+        told = 0
+        timed_out = False
+        stale = [t for t in self.study.get_trials(deepcopy=False)
+                 if self.next_tell <= t.number < self.spec.trials and not _finished(t.state)]
+        for t in stale:  # RUNNING trials of a client that died, or of a Ctrl-C: run again (complete logs reused)
+            self._submit(t)
+        try:
+            while self.flag.signum is None and self.next_tell < self.spec.trials:
+                if deadline is not None and not timed_out and time.perf_counter() > deadline:
+                    timed_out = True
+                if timed_out and self.next_tell % self.spec.batch == 0:
+                    break
+                if not timed_out:
+                    self._ask_to_target()
+                if self.flag.signum is not None:
+                    break
+                self._collect()
+                n = self._tell_ready()
+                told += n
+                if not n:
+                    time.sleep(0.02)
+        finally:
+            if self.inflight:
+                import contextlib
+
+                with contextlib.suppress(Exception):
+                    self.client.cancel(list(self.by_future))
+        return told, timed_out
+
+    def _ask_to_target(self) -> None:
+        from tvblf_cli.experiments.tune.study import make_sampler, quiet_optuna
+
+        while self.asked < self.target() and self.flag.signum is None:
+            number = self.asked
+            with quiet_optuna():
+                self.study.sampler = make_sampler(self.spec, number)
+                trial = self.study.ask(fixed_distributions=self.dists)
+            if trial.number != number:
+                raise TuneError(f"{self.runs_dir.parent}: trial {trial.number} was created where {number} was "
+                                "expected: another process is writing to this study")
+            self.asked += 1
+            # submitted at once: the workers start on it while the next trials are asked and planned
+            self._submit(trial)
+
+    def _submit(self, trial: Any) -> None:
+        from tvblf_cli.experiments.sweep.task import run_task
+
+        plan = plan_trial(self.spec, trial.number, trial.params, self.runs_dir, self.feasible)
+        entry = _InFlight(trial, plan)
+        for i, task in enumerate(plan.tasks):
+            # the lower the trial number, the sooner its runs start: the trial told next is never starved
+            fut = self.client.submit(run_task, task, key=f"tvblf-tune-{self.tag}-{task.name}", pure=False,
+                                     priority=-(trial.number * 64 + i))
+            entry.futures[fut] = task.name
+            self.by_future[fut] = trial.number
+            self.pending.add(fut)
+        self.inflight[trial.number] = entry
+
+    def _collect(self) -> None:
+        for fut in self.pending.next_batch(block=False) if not self.pending.is_empty() else []:
+            entry = self.inflight[self.by_future.pop(fut)]
+            name = entry.futures[fut]
+            try:
+                entry.rows[name] = fut.result()
+            except Exception as exc:  # the worker died (KilledWorker) or the task could not be sent
+                entry.rows[name] = {"run": name, "status": "failed", "reused": False,
+                                    "reason": f"worker lost: {type(exc).__name__}: {exc}"}
+
+    def _tell_ready(self) -> int:
+        """Tell, in trial order, every trial whose runs are done and whose predecessors are told; the tables are
+        rewritten at each batch boundary. Returns how many were told."""
+        from tvblf_cli.experiments.tune import output
+
+        told: list[int] = []
+        while self.next_tell in self.inflight and self.inflight[self.next_tell].done():
+            entry = self.inflight.pop(self.next_tell)
+            _tell(self.study, self.spec, entry.trial, entry.plan, entry.rows)
+            told.append(self.next_tell)
+            self.next_tell += 1
+            if self.next_tell % self.spec.batch == 0:
+                break  # the schedule asks the next batch before anything more is told
+        if told:
+            summaries = output.summaries(self.study, self.spec)
+            for number in told:  # the best so far as of each trial, in trial order
+                best = output.best_of(summaries[: number + 1], self.spec)
+                self.progress.update(summaries[number], best[0] if best else None)
+            if self.next_tell % self.spec.batch == 0 or self.next_tell >= self.spec.trials:
+                output.write_tables(summaries, self.spec, self.runs_dir.parent)
+        return len(told)
+
+
+def _tell(study: Any, spec: TuneSpec, trial: Any, plan: TrialPlan, rows: dict[str, dict[str, Any]]) -> None:
+    """Judge a trial from its runs' rows, keep what was measured in its user attributes, tell Optuna."""
+    import optuna
     from optuna.trial import TrialState
 
-    from tvblf_cli.experiments.tune import output
-    from tvblf_cli.experiments.tune.study import distribution, make_sampler, quiet_optuna
+    from tvblf_cli.experiments.tune.study import quiet_optuna
 
-    trials = study.get_trials(deepcopy=False)
-    stale = [t for t in trials if not _finished(t.state)]
-    b = stale[0].number // spec.batch if stale else len(trials) // spec.batch
-    start, end = b * spec.batch, min((b + 1) * spec.batch, spec.trials)
-    dists = {d.key: distribution(d) for d in spec.space}
+    if plan.error:
+        out = None
+        reason = plan.error
+    else:
+        out = judge(spec, [rows[task.name] for task in plan.tasks])
+        reason = out.reason
+    attrs = {
+        "runs": [task.name for task in plan.tasks], "reason": reason,
+        "statuses": out.statuses if out else {},
+        "constraint_values": out.constraints if out else [],
+        "constraint_violations": out.violations if out else [],
+        "feasible": bool(out.feasible) if out else False,
+        "objective_measured": out.values if out and out.values is not None else None,
+        "wall_time_s": sum(float(rows[task.name].get("wall_time_s") or 0.0) for task in plan.tasks),
+        "reused": all(bool(rows[task.name].get("reused")) for task in plan.tasks) if plan.tasks else False,
+    }
     with quiet_optuna():
-        for number in range(len(trials), end):
-            study.sampler = make_sampler(spec, number)
-            trial = study.ask(fixed_distributions=dists)
-            if trial.number != number:
-                raise TuneError(f"{runs_dir.parent}: trial {trial.number} was created where {number} was expected: "
-                                "another process is writing to this study")
-    batch = [t for t in study.get_trials(deepcopy=False)
-             if start <= t.number < max(end, start + 1) and not _finished(t.state)]
-    plans: list[Any] = []
-    # each trial's runs are submitted as soon as it is planned: the workers start while the rest are planned
-    rows = _execute(client, (plan_trial(spec, t.number, t.params, runs_dir, feasible) for t in batch), plans, flag)
-    if flag.signum is not None:
-        return 0
-    count = 0
-    with quiet_optuna():
-        for t, plan in zip(batch, plans):
-            if plan.error:
-                out = None
-                reason = plan.error
-            else:
-                out = judge(spec, [rows[task.name] for task in plan.tasks])
-                reason = out.reason
-            attrs = {
-                "runs": [task.name for task in plan.tasks], "reason": reason,
-                "statuses": out.statuses if out else {},
-                "constraint_values": out.constraints if out else [],
-                "constraint_violations": out.violations if out else [],
-                "feasible": bool(out.feasible) if out else False,
-                "objective_measured": out.values if out and out.values is not None else None,
-                "wall_time_s": sum(float(rows[task.name].get("wall_time_s") or 0.0) for task in plan.tasks),
-                "reused": all(bool(rows[task.name].get("reused")) for task in plan.tasks) if plan.tasks else False,
-            }
-            import optuna
-
-            handle = optuna.trial.Trial(study, t._trial_id)
-            for key, value in attrs.items():
-                handle.set_user_attr(key, _jsonable(value))
-            if out is None or out.state == "fail":
-                study.tell(t.number, state=TrialState.FAIL)
-            elif out.state == "pruned":
-                study.tell(t.number, state=TrialState.PRUNED)
-            else:
-                study.tell(t.number, values=out.values)
-            count += 1
-    summaries = output.summaries(study, spec)
-    for t in batch:  # the best so far as of each trial, in trial order
-        best = output.best_of(summaries[: t.number + 1], spec)
-        progress.update(summaries[t.number], best[0] if best else None)
-    output.write_tables(summaries, spec, runs_dir.parent)
-    return count
+        handle = optuna.trial.Trial(study, trial._trial_id)
+        for key, value in attrs.items():
+            handle.set_user_attr(key, _jsonable(value))
+        if out is None or out.state == "fail":
+            study.tell(trial.number, state=TrialState.FAIL)
+        elif out.state == "pruned":
+            study.tell(trial.number, state=TrialState.PRUNED)
+        else:
+            study.tell(trial.number, values=out.values)
 
 
 def _jsonable(value: Any) -> Any:
@@ -194,46 +312,3 @@ def _jsonable(value: Any) -> Any:
         return v
 
     return json.loads(json.dumps(clean(value)))
-
-
-def _execute(client: Any, planned: Any, plans: list[Any], flag: Any) -> dict[str, dict[str, Any]]:
-    """Every task of the batch on the Dask client (the sweep's worker function), rows by run name. ``planned``
-    yields the trials' plans, each appended to ``plans`` and its tasks submitted at once."""
-    from distributed import as_completed
-
-    from tvblf_cli.experiments.sweep.task import run_task
-
-    tag = secrets.token_hex(4)
-    futures: dict[Any, str] = {}
-    pending = as_completed()
-    for plan in planned:
-        plans.append(plan)
-        for task in plan.tasks:
-            fut = client.submit(run_task, task, key=f"tvblf-tune-{tag}-{task.name}", pure=False,
-                                priority=-len(futures))
-            futures[fut] = task.name
-            pending.add(fut)
-        if flag.signum is not None:
-            break
-    rows: dict[str, dict[str, Any]] = {}
-    try:
-        while not pending.is_empty():
-            if flag.signum is not None:
-                break
-            done = pending.next_batch(block=False)
-            if not done:
-                time.sleep(0.02)
-                continue
-            for fut in done:
-                try:
-                    rows[futures[fut]] = fut.result()
-                except Exception as exc:  # the worker died (KilledWorker) or the task could not be sent
-                    rows[futures[fut]] = {"run": futures[fut], "status": "failed", "reused": False,
-                                          "reason": f"worker lost: {type(exc).__name__}: {exc}"}
-    finally:
-        if flag.signum is not None or not pending.is_empty():
-            import contextlib
-
-            with contextlib.suppress(Exception):
-                client.cancel(list(futures))
-    return rows

@@ -107,6 +107,10 @@ def open_study(spec: TuneSpec, out_dir: Path, force: bool) -> Any:
             study.set_user_attr("fingerprint", fingerprint)
             study.set_user_attr("tune_file", str(spec.path))
             study.set_user_attr("metrics", list(spec.objective.metrics))
+            if not study.get_trials(deepcopy=False):  # a new study: two batches in flight (run.py)
+                from tvblf_cli.experiments.tune.run import LAG
+
+                study.set_user_attr("lag", LAG)
     return study
 
 
