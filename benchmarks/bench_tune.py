@@ -123,9 +123,9 @@ def inprocess_once(tune_file: Path, reps: int, out: Path) -> dict:
 def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
     """``lag`` 2: the pipelined schedule of new studies; 1: the batch barrier of tunes before it (run.py)."""
     from tvblf_cli.experiments.tune import TuneProgress, load_tune_file, run_tune
-    from tvblf_cli.experiments.tune import run as run_module
+    from tvblf_cli.experiments.tune import study as study_module
 
-    run_module.LAG = lag  # read when the study is created (study.open_study)
+    study_module.LAG = lag  # read when the study is created (open_study)
 
     spec = load_tune_file(tune_file)
     stamps: list[float] = []

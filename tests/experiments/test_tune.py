@@ -163,10 +163,10 @@ def test_same_file_and_seed_give_the_same_trials_whatever_jobs(tmp_path, referen
     assert [s["params"] for s in a.summaries] == [s["params"] for s in reference.summaries]
     assert [s["objective"] for s in a.summaries] == [s["objective"] for s in reference.summaries]
     assert len({s["params"]["controller.k2"] for s in a.summaries}) == 6
-    # another seed, other trials
-    c = tu.run_tune(tu.load_tune_file(_file(tmp_path, "c.yaml", trials=6, sampler={"kind": "tpe", "seed": 4})),
+    # another seed, other trials (the first two: TPE's startup trials, drawn from the seed alone)
+    c = tu.run_tune(tu.load_tune_file(_file(tmp_path, "c.yaml", trials=2, sampler={"kind": "tpe", "seed": 4})),
                     tmp_path / "c", scheduler=cluster.scheduler_address, figures=False)
-    assert [s["params"] for s in c.summaries] != [s["params"] for s in a.summaries]
+    assert [s["params"] for s in c.summaries] != [s["params"] for s in a.summaries[:2]]
 
 
 def test_two_batches_are_in_flight_and_results_are_told_in_trial_order(reference):
@@ -183,11 +183,11 @@ def test_a_study_made_before_the_pipeline_keeps_its_batch_barrier(tmp_path, clus
     batch k+1 asked only once batch k is told, so its trials stay the ones it would have had."""
     import optuna
 
-    from tvblf_cli.experiments.tune import run as run_module
+    from tvblf_cli.experiments.tune import study as study_module
 
-    with tu.study.quiet_optuna():
-        assert run_module.study_lag(optuna.create_study()) == 1
-    monkeypatch.setattr(run_module, "LAG", 1)
+    with study_module.quiet_optuna():
+        assert study_module.study_lag(optuna.create_study()) == 1
+    monkeypatch.setattr(study_module, "LAG", 1)
     with _study_ops() as ops:
         tu.run_tune(tu.load_tune_file(_file(tmp_path, trials=4)), tmp_path / "out",
                     scheduler=cluster.scheduler_address, figures=False)

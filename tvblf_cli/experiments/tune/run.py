@@ -31,11 +31,6 @@ from tvblf_cli.errors import Interrupted
 from tvblf_cli.experiments.tune.spec import TuneError, TuneSpec
 from tvblf_cli.experiments.tune.trials import TrialPlan, judge, plan_trial
 
-LAG = 2
-"""Batches in flight in a new study: batch k+2 is asked once batch k is told. 2 keeps every worker busy up to
-``batch`` workers; more would let the sampler see less of the results at each ask for no gain at 2 workers."""
-
-
 class TuneProgress:
     """Receives each trial as it is told; the CLI prints it. The default does nothing."""
 
@@ -121,12 +116,6 @@ def _pending(study: Any, spec: TuneSpec) -> bool:
     return len(trials) < spec.trials or any(not _finished(t.state) for t in trials)
 
 
-def study_lag(study: Any) -> int:
-    """The batches in flight of this study: stored when it was created; a study without it was made by the
-    batch-barrier schedule (lag 1) and is resumed by it, so its trials stay the ones it would have had."""
-    return int(study.user_attrs.get("lag", 1))
-
-
 @dataclass
 class _InFlight:
     """A trial asked and submitted: its plan, its runs' futures, and the rows of those finished."""
@@ -147,7 +136,7 @@ class _Pipeline:
                  progress: TuneProgress) -> None:
         from distributed import as_completed
 
-        from tvblf_cli.experiments.tune.study import distribution
+        from tvblf_cli.experiments.tune.study import distribution, study_lag
 
         self.client, self.study, self.spec, self.runs_dir = client, study, spec, runs_dir
         self.flag, self.progress = flag, progress

@@ -15,6 +15,15 @@ from tvblf_cli.experiments.tune.spec import Dimension, TuneError, TuneSpec
 
 STUDY_FILE = "study.journal"
 STUDY_NAME = "tvblf-tune"
+LAG = 2
+"""Batches in flight in a new study (run.py): batch k+2 is asked once batch k is told. 2 keeps every worker busy up
+to ``batch`` workers; more would let the sampler see less of the results at each ask for no gain at 2 workers."""
+
+
+def study_lag(study: Any) -> int:
+    """The batches in flight of this study: stored when it was created; a study without it was made by the
+    batch-barrier schedule (lag 1) and is resumed by it, so its trials stay the ones it would have had."""
+    return int(study.user_attrs.get("lag", 1))
 
 
 @contextlib.contextmanager
@@ -108,8 +117,6 @@ def open_study(spec: TuneSpec, out_dir: Path, force: bool) -> Any:
             study.set_user_attr("tune_file", str(spec.path))
             study.set_user_attr("metrics", list(spec.objective.metrics))
             if not study.get_trials(deepcopy=False):  # a new study: two batches in flight (run.py)
-                from tvblf_cli.experiments.tune.run import LAG
-
                 study.set_user_attr("lag", LAG)
     return study
 
