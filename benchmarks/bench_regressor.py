@@ -1,12 +1,17 @@
 """The regressor's cost on the iiwa14 beside the inverse dynamics it replaces (issue 27: at most 2x mj_rne).
 
-Three compiled loops of CALLS calls each, timed in one process, interleaved (A, B, C, A, B, C, ...) REPEATS times,
-and the median per call reported, so that shared-machine load hits them alike (run it under ``nice``):
+What is compared. Both kit.regressor and kit.inverse_dynamics first run the same shared kinematics (mj_kinematics,
+mj_comPos, mj_comVel at (q, dq): frames, com-frame dof axes cdof, cdof_dot and body velocities cvel); a law that
+calls either pays those once. The fair ratio is therefore each one's *own* work over that shared state:
 
-- ``regressor``: kit.regressor (mj_kinematics + the two-velocity RNEA regressor, 7 x 84 entries);
-- ``inverse_dynamics``: kit.inverse_dynamics (mj_kinematics, mj_comPos, mj_comVel, mj_rne: what computed torque
-  calls every update);
-- ``mj_rne``: mj_rne alone on already computed kinematics (the function the issue names).
+- ``shared``: mj_kinematics + mj_comPos + mj_comVel (with qpos, qvel written);
+- ``mj_rne``: mj_rne alone (flg_acc = 1) on the shared state: the function the issue names;
+- ``regressor_own``: kit.regressor_at_kinematics, the regressor's own work on the same state (7 x 84 entries);
+- ``inverse_dynamics``, ``regressor``: kit.inverse_dynamics and kit.regressor whole, as a law calls them.
+
+Each case is a compiled loop of CALLS calls; the cases are timed interleaved (A, B, C, ...) REPEATS times in one
+process, by the thread's CPU time (time.thread_time: a shared machine's time slicing does not count), and the
+median per call reported. Absolute values depend on the machine and its load; the ratios are the result.
 
     PYTHONPATH=. nice python benchmarks/bench_regressor.py
 """
@@ -16,7 +21,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 from tvblf_cli.engine import mjc
 from tvblf_cli.laws import kit
@@ -25,24 +30,30 @@ from tvblf_cli.laws import regressor as reg
 from tvblf_cli.laws.door import Arm, build_model
 from tvblf_cli.robots.model import DEFAULT_ARM
 
-CALLS = 20000
-REPEATS = 15
+CALLS = 5000
+REPEATS = 41
 
 
 @njit
-def _regressor(model, q, dq, Y, calls):  # type: ignore[no-untyped-def]
-    for k in range(calls):
-        q[0] = 1e-6 * k
-        kit.regressor(model, q, dq, dq, dq, Y)
-    return Y[0, 0]
+def _set_state(model, q, dq):  # type: ignore[no-untyped-def]
+    n = q.shape[0]
+    qpos = carray(mjc.float_ptr(model.addrs[mb.I_QPOS]), n)
+    qvel = carray(mjc.float_ptr(model.addrs[mb.I_QVEL]), n)
+    qacc = carray(mjc.float_ptr(model.addrs[mb.I_QACC]), n)
+    for i in range(n):
+        qpos[i] = q[i]
+        qvel[i] = dq[i]
+        qacc[i] = dq[i]
 
 
 @njit
-def _inverse_dynamics(model, q, dq, tau, calls):  # type: ignore[no-untyped-def]
-    for k in range(calls):
-        q[0] = 1e-6 * k
-        kit.inverse_dynamics(model, q, dq, dq, tau)
-    return tau[0]
+def _shared(model, q, dq, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        _set_state(model, q, dq)
+        mjc.call_md(model.fn[mjc.MJ_KINEMATICS], model.mp, model.dp)
+        mjc.call_md(model.fn[mjc.MJ_COMPOS], model.mp, model.dp)
+        mjc.call_md(model.fn[mjc.MJ_COMVEL], model.mp, model.dp)
+    return 0.0
 
 
 @njit
@@ -52,6 +63,27 @@ def _rne(model, calls):  # type: ignore[no-untyped-def]
     return 0.0
 
 
+@njit
+def _regressor_own(model, dq, Y, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        kit.regressor_at_kinematics(model, dq, dq, Y)
+    return Y[0, 0]
+
+
+@njit
+def _inverse_dynamics(model, q, dq, tau, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        kit.inverse_dynamics(model, q, dq, dq, tau)
+    return tau[0]
+
+
+@njit
+def _regressor(model, q, dq, Y, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        kit.regressor(model, q, dq, dq, dq, Y)
+    return Y[0, 0]
+
+
 def main() -> None:
     arm = Arm(7, tuple(f"joint{i}" for i in range(1, 8)), "iiwa14", DEFAULT_ARM)
     cm = build_model(arm, None)
@@ -59,23 +91,32 @@ def main() -> None:
     rng = np.random.default_rng(0)
     q, dq = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
     Y, tau = np.zeros((7, reg.n_parameters(cm.model))), np.zeros(7)
-    kit.inverse_dynamics(cm.python, q, dq, dq, tau)  # leaves the kinematics in place for the bare mj_rne loop
-    cases = {"regressor": lambda c: _regressor(h, q, dq, Y, c),
+    # the own-work cases run on the state the shared case leaves (the same q, dq every call)
+    cases = {"shared": lambda c: _shared(h, q, dq, c),
+             "mj_rne": lambda c: _rne(h, c),
+             "regressor_own": lambda c: _regressor_own(h, dq, Y, c),
              "inverse_dynamics": lambda c: _inverse_dynamics(h, q, dq, tau, c),
-             "mj_rne": lambda c: _rne(h, c)}
+             "regressor": lambda c: _regressor(h, q, dq, Y, c)}
     for f in cases.values():
         f(10)  # compile
+    _shared(h, q, dq, 1)
+    Y_check = np.zeros_like(Y)
+    kit.regressor(cm.python, q, dq, dq, dq, Y_check)
+    _regressor_own(h, dq, Y, 1)
+    assert np.array_equal(Y, Y_check)  # the own-work case computes the real thing
     times: dict[str, list[float]] = {k: [] for k in cases}
     for _ in range(REPEATS):
         for name, f in cases.items():
-            t0 = time.perf_counter()
+            if name == "mj_rne" or name == "regressor_own":
+                _shared(h, q, dq, 1)
+            t0 = time.thread_time()
             f(CALLS)
-            times[name].append((time.perf_counter() - t0) / CALLS * 1e6)
+            times[name].append((time.thread_time() - t0) / CALLS * 1e6)
     med = {k: float(np.median(v)) for k, v in times.items()}
     for k, v in med.items():
-        print(f"{k:18s} {v:7.3f} us per call (median of {REPEATS} x {CALLS})")
-    print(f"regressor / mj_rne           = {med['regressor'] / med['mj_rne']:.2f}")
-    print(f"regressor / inverse_dynamics = {med['regressor'] / med['inverse_dynamics']:.2f}")
+        print(f"{k:18s} {v:7.3f} us per call (median of {REPEATS} x {CALLS}, thread CPU time)")
+    print(f"regressor_own / mj_rne          = {med['regressor_own'] / med['mj_rne']:.2f}   (the issue's ratio)")
+    print(f"regressor / inverse_dynamics    = {med['regressor'] / med['inverse_dynamics']:.2f}   (as a law calls them)")
 
 
 if __name__ == "__main__":

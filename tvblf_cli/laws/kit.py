@@ -26,7 +26,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import carray
+from numba import carray, njit
 from numba.core import types as nbt
 from numba.extending import overload
 
@@ -45,8 +45,9 @@ A_VEC, A_RES = mb.N_MODEL_IPARAMS, mb.N_MODEL_IPARAMS + 1
 assert kinematics.BASE == A_RES + 1
 # The regressor's arrays (laws/regressor.py handle_arrays, in this order) follow the flange's block.
 _REG = kinematics.BASE + kinematics.N_SLOTS
-A_REG_S, A_REG_WORK, A_REG_THETA, A_XPOS, A_XMAT, A_XANCHOR, A_XAXIS = range(_REG, _REG + 7)
-N_ADDRS = _REG + 7
+A_REG_S, A_REG_WORK, A_REG_THETA, A_XPOS, A_XMAT, A_SUBTREE_COM, A_CDOF, A_CDOF_DOT, A_CVEL = range(_REG, _REG + 9)
+assert len(reg.DATA_FIELDS) == 6
+N_ADDRS = _REG + 9
 
 
 class PyModel:
@@ -136,9 +137,11 @@ def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: 
         cache = model._regressor = (reg.structure(model.model), np.zeros(reg.work_size(model.n)))
     d = model.data
     d.qpos[:] = q
+    d.qvel[:] = dq
     mujoco.mj_kinematics(model.model, d)
-    reg.compute(cache[0], d.xpos.reshape(-1), d.xmat.reshape(-1), d.xanchor.reshape(-1), d.xaxis.reshape(-1),
-                cache[1], dq, dqr, ddqr, out)
+    mujoco.mj_comPos(model.model, d)
+    mujoco.mj_comVel(model.model, d)
+    reg.compute(cache[0], *(getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS), cache[1], dqr, ddqr, out)
 
 
 def parameters(model: Any) -> np.ndarray:
@@ -231,18 +234,32 @@ def _regressor(model, q, dq, dqr, ddqr, out):  # type: ignore[no-untyped-def]
         def impl(model, q, dq, dqr, ddqr, out):  # type: ignore[no-untyped-def]
             n = q.shape[0]
             qpos = carray(mjc.float_ptr(model.addrs[mb.I_QPOS]), n)
+            qvel = carray(mjc.float_ptr(model.addrs[mb.I_QVEL]), n)
             for i in range(n):
                 qpos[i] = q[i]
+                qvel[i] = dq[i]
             mjc.call_md(model.fn[mjc.MJ_KINEMATICS], model.mp, model.dp)
-            s = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.HEADER + reg.DOF_FIELDS * n)
-            nbody, njnt = int(s[5]), int(s[6])
-            reg.compute(s, carray(mjc.float_ptr(model.addrs[A_XPOS]), 3 * nbody),
-                        carray(mjc.float_ptr(model.addrs[A_XMAT]), 9 * nbody),
-                        carray(mjc.float_ptr(model.addrs[A_XANCHOR]), 3 * njnt),
-                        carray(mjc.float_ptr(model.addrs[A_XAXIS]), 3 * njnt),
-                        carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.WORK_PER_DOF * n + reg.WORK_EXTRA), dq, dqr, ddqr, out)
+            mjc.call_md(model.fn[mjc.MJ_COMPOS], model.mp, model.dp)
+            mjc.call_md(model.fn[mjc.MJ_COMVEL], model.mp, model.dp)
+            regressor_at_kinematics(model, dqr, ddqr, out)
         return impl
     return None
+
+
+@njit(cache=True)
+def regressor_at_kinematics(model, dqr, ddqr, out):  # type: ignore[no-untyped-def]
+    """The regressor's own work, on the controller's mjData after mj_kinematics, mj_comPos and mj_comVel at (q, dq)
+    (what kit.regressor runs after those; benchmarks/bench_regressor.py times it beside mj_rne's own work)."""
+    n = out.shape[0]
+    s = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.structure_size(n))
+    nbody = int(s[5])
+    reg.compute(s, carray(mjc.float_ptr(model.addrs[A_XPOS]), 3 * nbody),
+                carray(mjc.float_ptr(model.addrs[A_XMAT]), 9 * nbody),
+                carray(mjc.float_ptr(model.addrs[A_SUBTREE_COM]), 3 * nbody),
+                carray(mjc.float_ptr(model.addrs[A_CDOF]), 6 * n),
+                carray(mjc.float_ptr(model.addrs[A_CDOF_DOT]), 6 * n),
+                carray(mjc.float_ptr(model.addrs[A_CVEL]), 6 * nbody),
+                carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.work_size(n)), dqr, ddqr, out)
 
 
 @overload(parameters, jit_options={"cache": True})

@@ -7,10 +7,12 @@ physical parameters and Y known from the state, in the form
 
 with a C for which dM/dt - 2C is skew-symmetric (the property the law's Lyapunov proof uses). This module computes Y
 for any arm tvblf reads (hinge and slide joints in a kinematic tree), from the controller's MuJoCo model, by the
-recursive Newton-Euler algorithm in Plucker coordinates (Featherstone's spatial vectors, world frame, world origin)
-in the two-velocity form of Niemeyer & Slotine (1991):
+recursive Newton-Euler algorithm in Plucker coordinates (Featherstone's spatial vectors) in the two-velocity form of
+Niemeyer & Slotine (1991), in MuJoCo's own com frame (world orientation, origin at the subtree centre of mass of the
+body's root), so that the dof axes S_k = cdof, the body velocities v = cvel and v x S_k = cdof_dot are MuJoCo's
+(mj_comPos, mj_comVel: the same kinematics mj_rne reads):
 
-    v_k  = v_p  + S_k dq_k               vr_k = vr_p + S_k dqr_k         (p: the dof's parent in MuJoCo's dof tree)
+    vr_k = vr_p + S_k dqr_k                                               (p: the dof's parent in MuJoCo's dof tree)
     ar_k = ar_p + S_k ddqr_k + v_k x (S_k dqr_k)                          ar_base = (0, -g): gravity as acceleration
     f_b  = I_b ar_b + v_b x* (I_b vr_b)                                   (the wrench body b needs)
     tau_k = S_k . sum of f_b over the bodies b that dof k moves
@@ -30,8 +32,12 @@ Parameters (the column order of Y, what :func:`parameters` returns):
 - then 1 per dof: the viscous joint damping (column: dqr_k) when the controller's model includes joint damping
   (kit.inverse_dynamics subtracting MuJoCo's passive force), else the column is there and its parameter is 0.
 
-Cost: one mj_kinematics (for the frames and axes) and about 2 kflop of arithmetic on a 7-joint arm; measured against
-the RNE stages kit.inverse_dynamics runs in benchmarks/bench_regressor.py (docs/canon.md).
+How it is made cheap (measured against mj_rne's own work in benchmarks/bench_regressor.py; docs/canon.md): each
+link's 10 unit wrenches are built once, at the body origin in world orientation, where a body-frame parameter enters
+only through the body's three axes (xmat's columns): no per-column change of frame; the moment is then moved to the
+com point, and row i of the link's block is one 6-term dot S_i . wrench (3 terms for the inertia columns, which
+have no force), only for the dofs i that move the link; every other entry is written zero once, nothing is
+allocated.
 """
 
 from __future__ import annotations
@@ -44,14 +50,14 @@ from numba import njit
 N_LINK = 10
 """Inertial parameters per link."""
 PARAMETER_NAMES = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-HEADER = 7
-"""Structure array: n, number of links, gravity (3), nbody, njnt, then DOF_FIELDS per dof."""
-DOF_FIELDS = 5
-_PARENT, _JNT, _SLIDE, _LINK, _BODY = range(DOF_FIELDS)
-WORK_PER_DOF = 24
-"""Scratch per dof: S, v, vr, ar (6 each)."""
+HEADER = 6
+"""Structure array: n, number of links, gravity (3), nbody, then DOF_FIELDS per dof, then the n x n ancestor table."""
+DOF_FIELDS = 4
+_PARENT, _BODY, _LINK, _ROOT = range(DOF_FIELDS)
+WORK_PER_DOF = 12
+"""Scratch per dof: vr, ar (6 each, MuJoCo's com frame)."""
 WORK_EXTRA = 6 * N_LINK
-"""Scratch for one link's 10 unit wrenches."""
+"""Scratch for one link: its 10 unit wrenches (6 per column: moment about the com point, force)."""
 
 _HINGE, _SLIDE_TYPE = 3, 2  # mjtJoint values
 
@@ -78,13 +84,16 @@ def column_names(model: Any) -> list[str]:
 
 
 def structure(model: Any) -> np.ndarray:
-    """The model's tree as the float array the compiled regressor reads (built once per model)."""
+    """The model's tree as the float array the compiled regressor reads (built once per model): per dof its parent
+    dof, body, link index (on a body's last dof, else -1) and the body's root (whose subtree centre of mass is the
+    origin of MuJoCo's com frame), then anc[i, k] = 1 when dof i is dof k or one of its ancestors."""
     link_of = {b: i for i, b in enumerate(links(model))}
     n = model.nv
-    s = np.zeros(HEADER + DOF_FIELDS * n)
+    s = np.zeros(HEADER + DOF_FIELDS * n + n * n)
     s[0], s[1] = n, len(link_of)
     s[2:5] = model.opt.gravity
-    s[5], s[6] = model.nbody, model.njnt
+    s[5] = model.nbody
+    anc = s[HEADER + DOF_FIELDS * n:].reshape(n, n)
     for k in range(n):
         b, j = int(model.dof_bodyid[k]), int(model.dof_jntid[k])
         if model.jnt_type[j] not in (_HINGE, _SLIDE_TYPE):
@@ -93,13 +102,22 @@ def structure(model: Any) -> np.ndarray:
         last = k == model.body_dofadr[b] + model.body_dofnum[b] - 1
         o = HEADER + DOF_FIELDS * k
         s[o + _PARENT] = model.dof_parentid[k]
-        s[o + _JNT] = j
-        s[o + _SLIDE] = 1.0 if model.jnt_type[j] == _SLIDE_TYPE else 0.0
-        s[o + _LINK] = link_of[b] if last else -1.0
         s[o + _BODY] = b
+        s[o + _LINK] = link_of[b] if last else -1.0
+        s[o + _ROOT] = model.body_rootid[b]
+        i = k
+        while i >= 0:
+            anc[i, k] = 1.0
+            i = int(model.dof_parentid[i])
     return s
 
 
+@njit(cache=True)
+def structure_size(n: int) -> int:
+    return HEADER + DOF_FIELDS * n + n * n
+
+
+@njit(cache=True)
 def work_size(n: int) -> int:
     return WORK_PER_DOF * n + WORK_EXTRA
 
@@ -107,12 +125,16 @@ def work_size(n: int) -> int:
 def handle_arrays(model: Any, data: Any) -> list[np.ndarray]:
     """The arrays compiled code reads the regressor from, in kit's A_REG_* slot order: the structure, the scratch,
     the parameter vector (NaN when :func:`parameters` refuses the model; the Python form then says why) and
-    mjData's frames."""
+    mjData's frames and com-frame quantities (DATA_FIELDS)."""
     try:
         theta = parameters(model)
     except ValueError:
         theta = np.full(n_parameters(model), np.nan)
-    return [structure(model), np.zeros(work_size(model.nv)), theta, data.xpos, data.xmat, data.xanchor, data.xaxis]
+    return [structure(model), np.zeros(work_size(model.nv)), theta, *(getattr(data, f) for f in DATA_FIELDS)]
+
+
+DATA_FIELDS = ("xpos", "xmat", "subtree_com", "cdof", "cdof_dot", "cvel")
+"""mjData's arrays :func:`compute` reads, valid after mj_kinematics, mj_comPos and mj_comVel at (q, dq)."""
 
 
 def includes_damping() -> bool:
@@ -156,167 +178,172 @@ def parameters(model: Any) -> np.ndarray:
     return theta
 
 
+
+
 @njit(cache=True, inline="always")
 def _cross(a0, a1, a2, b0, b1, b2):  # type: ignore[no-untyped-def]
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
 @njit(cache=True)
-def compute(s, xpos, xmat, xanchor, xaxis, work, dq, dqr, ddqr, out):  # type: ignore[no-untyped-def]
-    """out (n, P) = Y at the frames of the latest mj_kinematics (xpos, xmat, xanchor, xaxis: mjData's, flat views
-    of (nbody, 3), (nbody, 9), (njnt, 3), (njnt, 3)). ``work`` has work_size(n) entries. No allocation."""
+def compute(s, xpos, xmat, scom, cdof, cdofdot, cvel, work, dqr, ddqr, out):  # type: ignore[no-untyped-def]
+    """out (n, P) = Y(q, dq, dqr, ddqr) from mjData's arrays after mj_kinematics, mj_comPos and mj_comVel at
+    (q, dq) (DATA_FIELDS, flat: xpos (nbody, 3), xmat (nbody, 9), subtree_com (nbody, 3), cdof and cdof_dot (nv, 6),
+    cvel (nbody, 6)). ``work`` has work_size(n) entries. No allocation; every entry of ``out`` is written once.
+
+    Coordinates are MuJoCo's com frame (world orientation, origin at the subtree centre of mass of the body's root;
+    motion vectors rotation first), so S_k = cdof_k, v = cvel and v x S_k = cdof_dot_k come from MuJoCo:
+        vr_k = vr_p + S_k dqr_k,  ar_k = ar_p + S_k ddqr_k + (v x S_k) dqr_k,  ar_base = (0, -g).
+    Each link's 10 unit wrenches are built at its body origin p in world orientation, where a body-frame parameter
+    enters only through the body's axes r_x (the columns of xmat), then moved to the com point; the link's block of
+    row i is S_i . wrench, for i the link's dofs and their ancestors (the other rows of the block are zero)."""
     n = int(s[0])
     L = int(s[1])
-    P = N_LINK * L + 2 * n
-    for i in range(n):
-        for c in range(P):
-            out[i, c] = 0.0
-    # forward pass: S, v, vr, ar per dof, world Plucker coordinates at the world origin (omega first)
-    for k in range(n):
-        o = HEADER + DOF_FIELDS * k
-        par = int(s[o + _PARENT])
-        j = int(s[o + _JNT])
+    A = HEADER + DOF_FIELDS * n
+    for k in range(n):  # forward pass: vr, ar per dof
+        par = int(s[HEADER + DOF_FIELDS * k + _PARENT])
         w = WORK_PER_DOF * k
-        a0, a1, a2 = xaxis[3 * j], xaxis[3 * j + 1], xaxis[3 * j + 2]
-        if s[o + _SLIDE] > 0.5:
-            work[w], work[w + 1], work[w + 2] = 0.0, 0.0, 0.0
-            work[w + 3], work[w + 4], work[w + 5] = a0, a1, a2
+        c = 6 * k
+        r = dqr[k]
+        a = ddqr[k]
+        if par >= 0:
+            wp = WORK_PER_DOF * par
+            for t in range(6):
+                work[w + t] = work[wp + t] + cdof[c + t] * r
+                work[w + 6 + t] = work[wp + 6 + t] + cdof[c + t] * a + cdofdot[c + t] * r
         else:
-            p0, p1, p2 = xanchor[3 * j], xanchor[3 * j + 1], xanchor[3 * j + 2]
-            c0, c1, c2 = _cross(p0, p1, p2, a0, a1, a2)  # velocity of the point at the origin: p x a
-            work[w], work[w + 1], work[w + 2] = a0, a1, a2
-            work[w + 3], work[w + 4], work[w + 5] = c0, c1, c2
-        for r in range(6):
-            sk = work[w + r]
-            if par >= 0:
-                wp = WORK_PER_DOF * par
-                work[w + 6 + r] = work[wp + 6 + r] + sk * dq[k]
-                work[w + 12 + r] = work[wp + 12 + r] + sk * dqr[k]
-                work[w + 18 + r] = work[wp + 18 + r] + sk * ddqr[k]
-            else:
-                work[w + 6 + r] = sk * dq[k]
-                work[w + 12 + r] = sk * dqr[k]
-                base = -s[2 + r - 3] if r >= 3 else 0.0  # ar_base = (0, -g)
-                work[w + 18 + r] = base + sk * ddqr[k]
-        # + v_k x (S_k dqr_k): motion cross product (w x m_w, w x m_v + v x m_w)
-        vw0, vw1, vw2 = work[w + 6], work[w + 7], work[w + 8]
-        vv0, vv1, vv2 = work[w + 9], work[w + 10], work[w + 11]
-        m0, m1, m2 = work[w] * dqr[k], work[w + 1] * dqr[k], work[w + 2] * dqr[k]
-        n0, n1, n2 = work[w + 3] * dqr[k], work[w + 4] * dqr[k], work[w + 5] * dqr[k]
-        x0, x1, x2 = _cross(vw0, vw1, vw2, m0, m1, m2)
-        y0, y1, y2 = _cross(vw0, vw1, vw2, n0, n1, n2)
-        z0, z1, z2 = _cross(vv0, vv1, vv2, m0, m1, m2)
-        work[w + 18] += x0
-        work[w + 19] += x1
-        work[w + 20] += x2
-        work[w + 21] += y0 + z0
-        work[w + 22] += y1 + z1
-        work[w + 23] += y2 + z2
-    F = WORK_PER_DOF * n  # the link's 10 unit wrenches, world frame at the origin: F + 6 c + (n0..2, f0..2)
+            for t in range(6):
+                work[w + t] = cdof[c + t] * r
+                work[w + 6 + t] = cdof[c + t] * a + cdofdot[c + t] * r
+            work[w + 9] -= s[2]
+            work[w + 10] -= s[3]
+            work[w + 11] -= s[4]
+    F = WORK_PER_DOF * n  # the link's wrenches: row t (moment 0-2, force 3-5) of column c at F + 10 t + c
+    for t in range(3, 6):
+        for c in range(4, N_LINK):
+            work[F + N_LINK * t + c] = 0.0  # the inertia columns have no force
     for k in range(n):
         o = HEADER + DOF_FIELDS * k
         lk = int(s[o + _LINK])
         if lk < 0:
             continue
         b = int(s[o + _BODY])
+        rt = int(s[o + _ROOT])
         w = WORK_PER_DOF * k
-        p0, p1, p2 = xpos[3 * b], xpos[3 * b + 1], xpos[3 * b + 2]
-        R = xmat[9 * b: 9 * b + 9]  # body -> world, row major
-        # v, vr, ar in the body frame at the body origin: omega_b = R^T omega, lin_b = R^T (lin + omega x p)
-        ow0, ow1, ow2, ol0, ol1, ol2 = _to_body(R, p0, p1, p2, work, w + 6)
-        rw0, rw1, rw2, rl0, rl1, rl2 = _to_body(R, p0, p1, p2, work, w + 12)
-        aw0, aw1, aw2, al0, al1, al2 = _to_body(R, p0, p1, p2, work, w + 18)
-        # mass: n = vl x vrl, f = al + w x vrl
-        t0, t1, t2 = _cross(ol0, ol1, ol2, rl0, rl1, rl2)
-        u0, u1, u2 = _cross(ow0, ow1, ow2, rl0, rl1, rl2)
-        _store(R, p0, p1, p2, work, F, t0, t1, t2, al0 + u0, al1 + u1, al2 + u2)
-        # first moment h = e_c: n = h x al + w x (h x vrl) + vl x (wr x h), f = alpha x h + w x (wr x h)
-        for c in range(3):
-            h0 = 1.0 if c == 0 else 0.0
-            h1 = 1.0 if c == 1 else 0.0
-            h2 = 1.0 if c == 2 else 0.0
-            q0, q1, q2 = _cross(h0, h1, h2, al0, al1, al2)
-            r0, r1, r2 = _cross(h0, h1, h2, rl0, rl1, rl2)
-            r0, r1, r2 = _cross(ow0, ow1, ow2, r0, r1, r2)
-            g0, g1, g2 = _cross(rw0, rw1, rw2, h0, h1, h2)
-            e0, e1, e2 = _cross(ol0, ol1, ol2, g0, g1, g2)
-            f0, f1, f2 = _cross(aw0, aw1, aw2, h0, h1, h2)
-            d0, d1, d2 = _cross(ow0, ow1, ow2, g0, g1, g2)
-            _store(R, p0, p1, p2, work, F + 6 * (1 + c), q0 + r0 + e0, q1 + r1 + e1, q2 + r2 + e2,
-                   f0 + d0, f1 + d1, f2 + d2)
-        # rotational inertia about the origin, entry E (symmetric unit): n = E alpha + w x (E wr), f = 0
-        for c in range(6):
-            # (row, col) of the entry in the order xx, xy, yy, xz, yz, zz
-            i0 = 0 if c < 2 else (1 if c == 2 else (0 if c == 3 else (1 if c == 4 else 2)))
-            i1 = 0 if c == 0 else (1 if c < 3 else 2)
-            ea0, ea1, ea2, er0, er1, er2 = _unit_inertia(i0, i1, aw0, aw1, aw2, rw0, rw1, rw2)
-            c0, c1, c2 = _cross(ow0, ow1, ow2, er0, er1, er2)
-            _store(R, p0, p1, p2, work, F + 6 * (4 + c), ea0 + c0, ea1 + c1, ea2 + c2, 0.0, 0.0, 0.0)
-        # tau_i for dof k and its ancestors: S_i . wrench
+        d0, d1, d2 = xpos[3 * b] - scom[3 * rt], xpos[3 * b + 1] - scom[3 * rt + 1], xpos[3 * b + 2] - scom[3 * rt + 2]
+        # v, vr, ar at the body origin: the linear part moves by omega x d
+        W0, W1, W2 = cvel[6 * b], cvel[6 * b + 1], cvel[6 * b + 2]
+        R0, R1, R2 = work[w], work[w + 1], work[w + 2]
+        B0, B1, B2 = work[w + 6], work[w + 7], work[w + 8]
+        t0, t1, t2 = _cross(W0, W1, W2, d0, d1, d2)
+        U0, U1, U2 = cvel[6 * b + 3] + t0, cvel[6 * b + 4] + t1, cvel[6 * b + 5] + t2
+        t0, t1, t2 = _cross(R0, R1, R2, d0, d1, d2)
+        V0, V1, V2 = work[w + 3] + t0, work[w + 4] + t1, work[w + 5] + t2
+        t0, t1, t2 = _cross(B0, B1, B2, d0, d1, d2)
+        C0, C1, C2 = work[w + 9] + t0, work[w + 10] + t1, work[w + 11] + t2
+        # (W, U) = v, (R, V) = vr, (B, C) = ar. Mass: n = U x V, f = C + W x V
+        n0, n1, n2 = _cross(U0, U1, U2, V0, V1, V2)
+        t0, t1, t2 = _cross(W0, W1, W2, V0, V1, V2)
+        _moment_at_com(work, F, d0, d1, d2, n0, n1, n2, C0 + t0, C1 + t1, C2 + t2)
+        # first moment, h = r_e (body axis e): at the origin n = r x C - V (W.r) + R (U.r) + k1 r and
+        # f = B x r - k2 r + R (W.r); about the com point n + d x f = r x (C + k2 d) + (k1 - d.B) r + B (d.r)
+        # + R (U.r) + (d x R - V) (W.r)
+        k2 = W0 * R0 + W1 * R1 + W2 * R2
+        k1 = W0 * V0 + W1 * V1 + W2 * V2 - (U0 * R0 + U1 * R1 + U2 * R2) - (d0 * B0 + d1 * B1 + d2 * B2)
+        G0, G1, G2 = C0 + k2 * d0, C1 + k2 * d1, C2 + k2 * d2
+        t0, t1, t2 = _cross(d0, d1, d2, R0, R1, R2)
+        E0, E1, E2 = t0 - V0, t1 - V1, t2 - V2
+        m = 9 * b
+        a00, a01, a02 = xmat[m], xmat[m + 3], xmat[m + 6]  # body axis x in world
+        a10, a11, a12 = xmat[m + 1], xmat[m + 4], xmat[m + 7]
+        a20, a21, a22 = xmat[m + 2], xmat[m + 5], xmat[m + 8]
+        _h_column(work, F + 1, a00, a01, a02, W0, W1, W2, U0, U1, U2, R0, R1, R2, B0, B1, B2, G0, G1, G2,
+                  E0, E1, E2, k1, k2, d0, d1, d2)
+        _h_column(work, F + 2, a10, a11, a12, W0, W1, W2, U0, U1, U2, R0, R1, R2, B0, B1, B2, G0, G1, G2,
+                  E0, E1, E2, k1, k2, d0, d1, d2)
+        _h_column(work, F + 3, a20, a21, a22, W0, W1, W2, U0, U1, U2, R0, R1, R2, B0, B1, B2, G0, G1, G2,
+                  E0, E1, E2, k1, k2, d0, d1, d2)
+        # rotational inertia, unit entry (a, c) (world: r_a r_c' + r_c r_a'): n = I B + W x (I R), f = 0;
+        # I B = r_a (r_c . B) + r_c (r_a . B), W x (I R) = g_a (r_c . R) + g_c (r_a . R), g_x = W x r_x
+        p0, p1, p2 = a00 * B0 + a01 * B1 + a02 * B2, a10 * B0 + a11 * B1 + a12 * B2, a20 * B0 + a21 * B1 + a22 * B2
+        q0, q1, q2 = a00 * R0 + a01 * R1 + a02 * R2, a10 * R0 + a11 * R1 + a12 * R2, a20 * R0 + a21 * R1 + a22 * R2
+        g00, g01, g02 = _cross(W0, W1, W2, a00, a01, a02)
+        g10, g11, g12 = _cross(W0, W1, W2, a10, a11, a12)
+        g20, g21, g22 = _cross(W0, W1, W2, a20, a21, a22)
+        f = F + 4  # moments only (the force rows of these columns stay zero: set at the start)
+        work[f], work[f + N_LINK], work[f + 2 * N_LINK] = a00 * p0 + g00 * q0, a01 * p0 + g01 * q0, a02 * p0 + g02 * q0
+        f += 1
+        work[f] = a00 * p1 + g00 * q1 + a10 * p0 + g10 * q0
+        work[f + N_LINK] = a01 * p1 + g01 * q1 + a11 * p0 + g11 * q0
+        work[f + 2 * N_LINK] = a02 * p1 + g02 * q1 + a12 * p0 + g12 * q0
+        f += 1
+        work[f], work[f + N_LINK], work[f + 2 * N_LINK] = a10 * p1 + g10 * q1, a11 * p1 + g11 * q1, a12 * p1 + g12 * q1
+        f += 1
+        work[f] = a00 * p2 + g00 * q2 + a20 * p0 + g20 * q0
+        work[f + N_LINK] = a01 * p2 + g01 * q2 + a21 * p0 + g21 * q0
+        work[f + 2 * N_LINK] = a02 * p2 + g02 * q2 + a22 * p0 + g22 * q0
+        f += 1
+        work[f] = a10 * p2 + g10 * q2 + a20 * p1 + g20 * q1
+        work[f + N_LINK] = a11 * p2 + g11 * q2 + a21 * p1 + g21 * q1
+        work[f + 2 * N_LINK] = a12 * p2 + g12 * q2 + a22 * p1 + g22 * q1
+        f += 1
+        work[f], work[f + N_LINK], work[f + 2 * N_LINK] = a20 * p2 + g20 * q2, a21 * p2 + g21 * q2, a22 * p2 + g22 * q2
+        # the block of link lk: row i = S_i . wrench for the dofs i that move it, zero elsewhere
         col = N_LINK * lk
-        i = k
-        while i >= 0:
-            wi = WORK_PER_DOF * i
-            for c in range(N_LINK):
-                fc = F + 6 * c
-                acc = 0.0
-                for r in range(6):
-                    acc += work[wi + r] * work[fc + r]
-                out[i, col + c] = acc
-            i = int(s[HEADER + DOF_FIELDS * i + _PARENT])
-    for k in range(n):
-        out[k, N_LINK * L + k] = ddqr[k]
-        out[k, N_LINK * L + n + k] = dqr[k]
+        for i in range(n):
+            if s[A + n * i + k] > 0.5:
+                s0, s1, s2 = cdof[6 * i], cdof[6 * i + 1], cdof[6 * i + 2]
+                s3, s4, s5 = cdof[6 * i + 3], cdof[6 * i + 4], cdof[6 * i + 5]
+                o0 = _dot6(work, F + 0, s0, s1, s2, s3, s4, s5)
+                o1 = _dot6(work, F + 1, s0, s1, s2, s3, s4, s5)
+                o2 = _dot6(work, F + 2, s0, s1, s2, s3, s4, s5)
+                o3 = _dot6(work, F + 3, s0, s1, s2, s3, s4, s5)
+                o4 = s0 * work[F + 4] + s1 * work[F + 14] + s2 * work[F + 24]
+                o5 = s0 * work[F + 5] + s1 * work[F + 15] + s2 * work[F + 25]
+                o6 = s0 * work[F + 6] + s1 * work[F + 16] + s2 * work[F + 26]
+                o7 = s0 * work[F + 7] + s1 * work[F + 17] + s2 * work[F + 27]
+                o8 = s0 * work[F + 8] + s1 * work[F + 18] + s2 * work[F + 28]
+                o9 = s0 * work[F + 9] + s1 * work[F + 19] + s2 * work[F + 29]
+                out[i, col], out[i, col + 1], out[i, col + 2], out[i, col + 3], out[i, col + 4] = o0, o1, o2, o3, o4
+                out[i, col + 5], out[i, col + 6], out[i, col + 7], out[i, col + 8], out[i, col + 9] = o5, o6, o7, o8, o9
+            else:
+                for j in range(N_LINK):
+                    out[i, col + j] = 0.0
+    base = N_LINK * L
+    for i in range(n):  # armature (ddqr_i) and damping (dqr_i) columns
+        for j in range(2 * n):
+            out[i, base + j] = 0.0
+        out[i, base + i] = ddqr[i]
+        out[i, base + n + i] = dqr[i]
 
 
 @njit(cache=True, inline="always")
-def _to_body(R, p0, p1, p2, work, at):  # type: ignore[no-untyped-def]
-    w0, w1, w2 = work[at], work[at + 1], work[at + 2]
-    c0, c1, c2 = _cross(w0, w1, w2, p0, p1, p2)
-    l0, l1, l2 = work[at + 3] + c0, work[at + 4] + c1, work[at + 5] + c2
-    return (R[0] * w0 + R[3] * w1 + R[6] * w2, R[1] * w0 + R[4] * w1 + R[7] * w2, R[2] * w0 + R[5] * w1 + R[8] * w2,
-            R[0] * l0 + R[3] * l1 + R[6] * l2, R[1] * l0 + R[4] * l1 + R[7] * l2, R[2] * l0 + R[5] * l1 + R[8] * l2)
+def _moment_at_com(work, at, d0, d1, d2, n0, n1, n2, f0, f1, f2):  # type: ignore[no-untyped-def]
+    """Store a wrench given at the body origin as the same wrench about the com point (origin + d -> com: n + d x f)."""
+    c0, c1, c2 = _cross(d0, d1, d2, f0, f1, f2)
+    work[at], work[at + N_LINK], work[at + 2 * N_LINK] = n0 + c0, n1 + c1, n2 + c2
+    work[at + 3 * N_LINK], work[at + 4 * N_LINK], work[at + 5 * N_LINK] = f0, f1, f2
 
 
 @njit(cache=True, inline="always")
-def _store(R, p0, p1, p2, work, at, n0, n1, n2, f0, f1, f2):  # type: ignore[no-untyped-def]
-    """A body-frame wrench (moment about the body origin, force) into world coordinates at the world origin."""
-    fw0 = R[0] * f0 + R[1] * f1 + R[2] * f2
-    fw1 = R[3] * f0 + R[4] * f1 + R[5] * f2
-    fw2 = R[6] * f0 + R[7] * f1 + R[8] * f2
-    c0, c1, c2 = _cross(p0, p1, p2, fw0, fw1, fw2)
-    work[at] = R[0] * n0 + R[1] * n1 + R[2] * n2 + c0
-    work[at + 1] = R[3] * n0 + R[4] * n1 + R[5] * n2 + c1
-    work[at + 2] = R[6] * n0 + R[7] * n1 + R[8] * n2 + c2
-    work[at + 3] = fw0
-    work[at + 4] = fw1
-    work[at + 5] = fw2
+def _h_column(work, at, x0, x1, x2, W0, W1, W2, U0, U1, U2, R0, R1, R2, B0, B1, B2,  # type: ignore[no-untyped-def]
+              G0, G1, G2, E0, E1, E2, k1, k2, d0, d1, d2):
+    """The unit wrench of the first moment along the body axis x (world components), about the com point."""
+    we = W0 * x0 + W1 * x1 + W2 * x2
+    ue = U0 * x0 + U1 * x1 + U2 * x2
+    de = d0 * x0 + d1 * x1 + d2 * x2
+    n0, n1, n2 = _cross(x0, x1, x2, G0, G1, G2)
+    f0, f1, f2 = _cross(B0, B1, B2, x0, x1, x2)
+    work[at] = n0 + k1 * x0 + B0 * de + R0 * ue + E0 * we
+    work[at + N_LINK] = n1 + k1 * x1 + B1 * de + R1 * ue + E1 * we
+    work[at + 2 * N_LINK] = n2 + k1 * x2 + B2 * de + R2 * ue + E2 * we
+    work[at + 3 * N_LINK] = f0 - k2 * x0 + R0 * we
+    work[at + 4 * N_LINK] = f1 - k2 * x1 + R1 * we
+    work[at + 5 * N_LINK] = f2 - k2 * x2 + R2 * we
 
 
 @njit(cache=True, inline="always")
-def _unit_inertia(i0, i1, a0, a1, a2, r0, r1, r2):  # type: ignore[no-untyped-def]
-    """E a and E r for the symmetric unit matrix E with ones at (i0, i1) and (i1, i0)."""
-    ea0 = ea1 = ea2 = er0 = er1 = er2 = 0.0
-    av = (a0, a1, a2)
-    rv = (r0, r1, r2)
-    # row i0 gets column i1's entry and row i1 gets column i0's (once on the diagonal)
-    if i0 == 0:
-        ea0 += av[i1]
-        er0 += rv[i1]
-    elif i0 == 1:
-        ea1 += av[i1]
-        er1 += rv[i1]
-    else:
-        ea2 += av[i1]
-        er2 += rv[i1]
-    if i1 != i0:
-        if i1 == 0:
-            ea0 += av[i0]
-            er0 += rv[i0]
-        elif i1 == 1:
-            ea1 += av[i0]
-            er1 += rv[i0]
-        else:
-            ea2 += av[i0]
-            er2 += rv[i0]
-    return ea0, ea1, ea2, er0, er1, er2
+def _dot6(work, at, s0, s1, s2, s3, s4, s5):  # type: ignore[no-untyped-def]
+    """S . (column at ``at`` of the link's wrenches, rows N_LINK apart)."""
+    return (s0 * work[at] + s1 * work[at + N_LINK] + s2 * work[at + 2 * N_LINK] + s3 * work[at + 3 * N_LINK]
+            + s4 * work[at + 4 * N_LINK] + s5 * work[at + 5 * N_LINK])
