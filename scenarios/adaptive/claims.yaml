@@ -114,6 +114,18 @@ runs:
   planar2_tdc_payload:
     scenario: runs/planar2_tdc_payload.yaml
     quick_duration: 8.0
+  pick_payload_slotine_li:
+    scenario: runs/pick_payload_slotine_li.yaml
+    quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
+  pick_payload_tdc:
+    scenario: runs/pick_payload_tdc.yaml
+    quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
+  pick_payload_computed_torque:
+    scenario: runs/pick_payload_computed_torque.yaml
+    quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
+  pick_payload_designed:
+    scenario: runs/pick_payload_designed.yaml
+    quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
 figures:
   bind:
     runs:
@@ -480,3 +492,96 @@ claims:
     window: *id001
   expected: reproduced
   note: RMS |e1| from t = 4 s.
+# The rest-to-rest task (issue 25's waypoints): the pick-and-place with a 5 kg payload carried from the grasp
+# (2.5 s) to the release (6.5 s), configs/adaptive/conditions/pick_payload.yaml. Criteria written before these runs
+# (commit "adaptive study: a rest-to-rest task ..."); the worst joint is compared (require: max) because the light
+# wrist joints sit at the adaptive laws' discretisation floor on sin t (section 5 of docs/canon.md), which says
+# nothing about the payload.
+- id: pick_carry_slotine_li_beats_computed_torque
+  statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), Slotine-Li's worst joint tracks
+    better than computed torque's on the unchanged model.
+  criteria:
+  - kind: ordering
+    lower: pick_payload_slotine_li
+    higher: pick_payload_computed_torque
+    metric: rms_e1
+    require: max
+    window: {start: 2.5, end: 6.5}
+  expected: reproduced
+  note: RMS |e1| over the carry, the largest over the joints.
+- id: pick_carry_tdc_beats_computed_torque
+  statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
+    tracks better than computed torque's on the unchanged model.
+  criteria:
+  - kind: ordering
+    lower: pick_payload_tdc
+    higher: pick_payload_computed_torque
+    metric: rms_e1
+    require: max
+    window: {start: 2.5, end: 6.5}
+  expected: reproduced
+  note: RMS |e1| over the carry, the largest over the joints.
+- id: pick_carry_tdc_beats_designed
+  statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
+    tracks better than the article's law with the designed network (as after the payload on sin t).
+  criteria:
+  - kind: ordering
+    lower: pick_payload_tdc
+    higher: pick_payload_designed
+    metric: rms_e1
+    require: max
+    window: {start: 2.5, end: 6.5}
+  expected: reproduced
+  note: RMS |e1| over the carry, the largest over the joints.
+- id: pick_slotine_li_estimate_moves
+  statement: Slotine-Li's estimate of the last link (where the payload sits) stays at the unloaded parameters
+    (within 1 %) before the grasp and has moved from them by more than 5 % when the payload is put down.
+  criteria:
+  - kind: threshold
+    run: pick_payload_slotine_li
+    metric: param_err
+    joints: [7]
+    window: {start: 1.0, end: 2.5}
+    op: <
+    value: 0.01
+  - kind: threshold
+    run: pick_payload_slotine_li
+    metric: param_err
+    joints: [7]
+    window: {start: 1.0, end: 6.5}
+    op: '>'
+    value: 0.05
+  expected: reproduced
+  note: param_err of link 7 (relative to the arm file's parameters, which do not include the payload) at 2.5 s and
+    at 6.5 s.
+- id: pick_hold_slotine_li_recovers
+  statement: After the release, Slotine-Li gives the payload up again - in the final hold at home (9-10 s) its worst
+    joint errs at most twice as much as computed torque's, whose unchanged model is right again.
+  criteria:
+  - kind: ordering
+    lower: pick_payload_slotine_li
+    higher: pick_payload_computed_torque
+    metric: max_e1
+    require: max
+    factor: 2.0
+    window: {start: 9.0, end: 10.0}
+  expected: reproduced
+  note: max |e1| over the final hold, the largest over the joints.
+- id: pick_hold_quiet
+  statement: In the final hold at home (9-10 s) Slotine-Li and time-delay control hold still with a torque that
+    varies less than the article's law's (designed network) on every joint (the article's law fell into a limit cycle
+    at rest on this task, docs/tasks.md).
+  criteria:
+  - kind: ordering
+    lower: pick_payload_slotine_li
+    higher: pick_payload_designed
+    metric: tv_tau
+    window: {start: 9.0, end: 10.0}
+  - kind: ordering
+    lower: pick_payload_tdc
+    higher: pick_payload_designed
+    metric: tv_tau
+    window: {start: 9.0, end: 10.0}
+  expected: reproduced
+  note: total variation of the torque per second over the final hold.
+

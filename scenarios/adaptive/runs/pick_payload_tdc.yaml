@@ -1,0 +1,2 @@
+extends: [../../../configs/adaptive/conditions/pick_payload.yaml, ../../../configs/adaptive/methods/tdc.yaml]
+name: pick_payload_tdc
