@@ -123,8 +123,8 @@ runs:
   pick_payload_computed_torque:
     scenario: runs/pick_payload_computed_torque.yaml
     quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
-  pick_payload_designed:
-    scenario: runs/pick_payload_designed.yaml
+  pick_payload_printed:
+    scenario: runs/pick_payload_printed.yaml
     quick_duration: 10.0  # full length in --quick too: the claims judge the final hold at home (9-10 s)
 figures:
   bind:
@@ -521,13 +521,14 @@ claims:
     window: {start: 2.5, end: 6.5}
   expected: reproduced
   note: RMS |e1| over the carry, the largest over the joints.
-- id: pick_carry_tdc_beats_designed
+- id: pick_carry_tdc_beats_printed
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
-    tracks better than the article's law with the designed network (as after the payload on sin t).
+    tracks better than the article's law (printed network: the designed network's orbit centres need one reference
+    for every joint).
   criteria:
   - kind: ordering
     lower: pick_payload_tdc
-    higher: pick_payload_designed
+    higher: pick_payload_printed
     metric: rms_e1
     require: max
     window: {start: 2.5, end: 6.5}
@@ -569,17 +570,17 @@ claims:
   note: max |e1| over the final hold, the largest over the joints.
 - id: pick_hold_quiet
   statement: In the final hold at home (9-10 s) Slotine-Li and time-delay control hold still with a torque that
-    varies less than the article's law's (designed network) on every joint (the article's law fell into a limit cycle
+    varies less than the article's law's (printed network) on every joint (the article's law fell into a limit cycle
     at rest on this task, docs/tasks.md).
   criteria:
   - kind: ordering
     lower: pick_payload_slotine_li
-    higher: pick_payload_designed
+    higher: pick_payload_printed
     metric: tv_tau
     window: {start: 9.0, end: 10.0}
   - kind: ordering
     lower: pick_payload_tdc
-    higher: pick_payload_designed
+    higher: pick_payload_printed
     metric: tv_tau
     window: {start: 9.0, end: 10.0}
   expected: reproduced
