@@ -523,7 +523,7 @@ claims:
   note: RMS |e1| over the carry, the largest over the joints.
 - id: pick_carry_tdc_beats_printed
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
-    tracks better than the article's law (printed network: the designed network's orbit centres need one reference
+    tracks better than the article's law (printed network; the designed network's orbit centres need one reference
     for every joint).
   criteria:
   - kind: ordering
