@@ -494,8 +494,8 @@ claims:
   note: RMS |e1| from t = 4 s.
 # The rest-to-rest task (issue 25's waypoints): the pick-and-place with a 5 kg payload carried from the grasp
 # (2.5 s) to the release (6.5 s), configs/adaptive/conditions/pick_payload.yaml. Criteria written before these runs
-# (commit "adaptive study: a rest-to-rest task ..."); the worst joint is compared (require: max) because the light
-# wrist joints sit at the adaptive laws' discretisation floor on sin t (section 5 of docs/canon.md), which says
+# (commits "adaptive study: a rest-to-rest task ..." and "... the printed network as the network comparator"); the
+# worst joint is compared (require: max) because the light wrist joints sit at the adaptive laws' discretisation floor on sin t (section 5 of docs/canon.md), which says
 # nothing about the payload.
 - id: pick_carry_slotine_li_beats_computed_torque
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), Slotine-Li's worst joint tracks
@@ -508,7 +508,7 @@ claims:
     require: max
     window: {start: 2.5, end: 6.5}
   expected: reproduced
-  note: RMS |e1| over the carry, the largest over the joints.
+  note: 'RMS |e1| over the carry, the largest over the joints: Slotine-Li 0.27 mrad (joint 4) against computed torque''s 10.2 mrad (joint 4).'
 - id: pick_carry_tdc_beats_computed_torque
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
     tracks better than computed torque's on the unchanged model.
@@ -520,7 +520,7 @@ claims:
     require: max
     window: {start: 2.5, end: 6.5}
   expected: reproduced
-  note: RMS |e1| over the carry, the largest over the joints.
+  note: 'RMS |e1| over the carry, the largest over the joints: TDC 0.10 mrad (joint 1) against computed torque''s 10.2 mrad (joint 4).'
 - id: pick_carry_tdc_beats_printed
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), time-delay control's worst joint
     tracks better than the article's law (printed network; the designed network's orbit centres need one reference
@@ -533,7 +533,7 @@ claims:
     require: max
     window: {start: 2.5, end: 6.5}
   expected: reproduced
-  note: RMS |e1| over the carry, the largest over the joints.
+  note: 'RMS |e1| over the carry, the largest over the joints: TDC 0.10 mrad against the article''s law''s 31 mrad (joint 4).'
 - id: pick_slotine_li_estimate_moves
   statement: Slotine-Li's estimate of the last link (where the payload sits) stays at the unloaded parameters
     (within 1 %) before the grasp and has moved from them by more than 5 % when the payload is put down.
@@ -553,8 +553,7 @@ claims:
     op: '>'
     value: 0.05
   expected: reproduced
-  note: param_err of link 7 (relative to the arm file's parameters, which do not include the payload) at 2.5 s and
-    at 6.5 s.
+  note: 'param_err of link 7 (relative to the arm file''s parameters, which do not include the payload): 0.0004 at 2.5 s, 1.28 at 6.5 s.'
 - id: pick_hold_slotine_li_recovers
   statement: After the release, Slotine-Li gives the payload up again - in the final hold at home (9-10 s) its worst
     joint errs at most twice as much as computed torque's, whose unchanged model is right again.
@@ -566,8 +565,8 @@ claims:
     require: max
     factor: 2.0
     window: {start: 9.0, end: 10.0}
-  expected: reproduced
-  note: max |e1| over the final hold, the largest over the joints.
+  expected: not_reproduced
+  note: 'max |e1| over the final hold, the largest over the joints: Slotine-Li 0.11 mrad (joint 1) against computed torque''s 0.039 mrad (2.9x): the estimate keeps part of the payload after the release.'
 - id: pick_hold_quiet
   statement: In the final hold at home (9-10 s) Slotine-Li and time-delay control hold still with a torque that
     varies less than the article's law's (printed network) on every joint (the article's law fell into a limit cycle
@@ -584,5 +583,4 @@ claims:
     metric: tv_tau
     window: {start: 9.0, end: 10.0}
   expected: reproduced
-  note: total variation of the torque per second over the final hold.
-
+  note: 'total variation of the torque per second over the final hold: Slotine-Li at most 0.036 N m/s, TDC 0.080, the article''s law 23 000 N m/s on joint 2 (its limit cycle at rest).'
