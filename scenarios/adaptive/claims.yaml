@@ -495,8 +495,8 @@ claims:
 # The rest-to-rest task (issue 25's waypoints): the pick-and-place with a 5 kg payload carried from the grasp
 # (2.5 s) to the release (6.5 s), configs/adaptive/conditions/pick_payload.yaml. Criteria written before these runs
 # (commits "adaptive study: a rest-to-rest task ..." and "... the printed network as the network comparator"); the
-# worst joint is compared (require: max) because the light wrist joints sit at the adaptive laws' discretisation floor on sin t (section 5 of docs/canon.md), which says
-# nothing about the payload.
+# worst joint is compared (require: max) because the light wrist joints sit at the adaptive laws' discretisation
+# floor on sin t (section 5 of docs/canon.md), which says nothing about the payload.
 - id: pick_carry_slotine_li_beats_computed_torque
   statement: On the pick-and-place, while the 5 kg payload is carried (2.5-6.5 s), Slotine-Li's worst joint tracks
     better than computed torque's on the unchanged model.
