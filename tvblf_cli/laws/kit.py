@@ -141,7 +141,8 @@ def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: 
     mujoco.mj_kinematics(model.model, d)
     mujoco.mj_comPos(model.model, d)
     mujoco.mj_comVel(model.model, d)
-    reg.compute(cache[0], *(getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS), cache[1], dqr, ddqr, out)
+    xpos, xmat, scom, cdof, cdof_dot, cvel = (getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
+    reg.compute(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, out)
 
 
 def parameters(model: Any) -> np.ndarray:
