@@ -65,6 +65,12 @@ def test_quick_bench_writes_wellformed_json(tmp_path, run_cli):
     assert sum("with logging" in t["target"] for t in res["targets"]) == len(laws) - n_python + 1 + 1 + n_python
     assert sum("marginal step" in t["target"] for t in res["targets"]) == 2
     assert any("streamed run summary" in t["target"] for t in res["targets"])
+    # issue 25: a row per reference kind, the Cartesian one included, each with its target beside the sinusoid
+    refs = res["references"]
+    assert set(refs) == {"sinusoid", "waypoints", "fourier", "file", "cartesian"}
+    assert all(row["status"] == "completed" and row["table_bytes"] > 0 for row in refs.values())
+    assert sum(t["target"].startswith("trajectory ") for t in res["targets"]) == len(refs) - 1
+    assert "reference kinds (issue 25)" in proc.stdout and "cartesian" in proc.stdout
 
 
 # ---------------------------------------------------------------------------------------------------------------

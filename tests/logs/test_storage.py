@@ -166,3 +166,27 @@ def test_another_hdf5_build_reads_the_small_logs_value_for_value(tmp_path, plain
         assert res.returncode == 0, res.stderr
         got = np.frombuffer(raw.read_bytes(), dtype=want[name].dtype.newbyteorder("<"))
         np.testing.assert_array_equal(got, want[name].reshape(-1), err_msg=name)
+
+
+@pytest.mark.parametrize("compression,float32", [(None, False), ("deflate", True)])
+def test_derived_dataset_written_in_whole_chunks_reads_back(tmp_path, compression, float32):
+    """write_derived (the task/ group's path around HDF5's chunk cache) stores what ``ds[a:b] = v`` stores: the
+    values (rounded to float32 when so stored), a partial last chunk, the writer's filters; a start inside a chunk
+    is refused (a direct chunk write replaces the whole chunk)."""
+    rows, cr = 10, 4
+    path = tmp_path / "d.h5"
+    writer = LogWriter(path, [("time", 0, "s")], chunk_rows=cr, compression=compression)
+    writer.append(np.arange(rows, dtype=np.float64)[:, None])
+    writer.end_rows()
+    values = np.random.default_rng(1).normal(size=(rows, 3))
+    ds = writer.create_derived("task/x", (rows, 3), "m", float32=float32)
+    writer.write_derived(ds, 0, values[:8])
+    writer.write_derived(ds, 8, values[8:])
+    with pytest.raises(ValueError, match="multiple of the chunk rows"):
+        writer.write_derived(ds, 2, values[2:4])
+    writer.finish()
+    with h5py.File(path) as f:
+        got = f["task/x"][:]
+        assert got.dtype == (np.float32 if float32 else np.float64)
+        assert f["task/x"].compression == ("gzip" if compression else None)
+    assert np.array_equal(got, values.astype(got.dtype))

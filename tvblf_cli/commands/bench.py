@@ -101,14 +101,21 @@ def _print(res: dict[str, Any]) -> None:
                       f"{mem['growth_mb']:+.0f} MB")
     refs = res.get("references", {})
     if refs:
-        rt = Table(title="reference kinds, the scenario's law, logged (min over repeats; median ratio beside)",
-                   title_justify="left")
-        for col in ("trajectory", "us/step", "/ sinusoid", "median / sinusoid", "evaluate ns", "step + evaluator"):
-            rt.add_column(col, justify="left" if col == "trajectory" else "right")
+        from tvblf_cli.experiments.bench import TARGET_REFERENCE_RATIO
+
+        rt = Table(title=f"reference kinds (issue 25), the scenario's law, logged: whole step (min over repeats, "
+                   f"interleaved; median ratio beside) and the compiled evaluator alone; target: evaluator's extra "
+                   f"cost <= {100 * (TARGET_REFERENCE_RATIO - 1):.0f} % of the sinusoid's step", title_justify="left")
+        for col in ("trajectory", "us/step", "/ sinusoid", "median / sinusoid", "evaluate ns", "extra %",
+                    "table kB", "met", "status"):
+            rt.add_column(col, justify="left" if col in ("trajectory", "status") else "right")
         for kind, row in refs.items():
+            extra = 100 * (row["eval_ratio_to_sinusoid"] - 1.0)
+            met = "" if kind == "sinusoid" else ("yes" if row["eval_ratio_to_sinusoid"] <= TARGET_REFERENCE_RATIO
+                                                 else "NO")
             rt.add_row(kind, f"{row['log_step_us']:.3f}", f"{row['ratio_to_sinusoid']:.4f}",
-                       f"{row['median_ratio_to_sinusoid']:.4f}", f"{row['eval_ns']:.1f}",
-                       f"{row['eval_ratio_to_sinusoid']:.4f}")
+                       f"{row['median_ratio_to_sinusoid']:.4f}", f"{row['eval_ns']:.1f}", f"{extra:+.2f}",
+                       f"{row.get('table_bytes', 0) / 1e3:.1f}", met, row.get("status", ""))
         console.print(rt)
     targets = Table(title="targets (issues 7, 18 and 25)", title_justify="left")
     for col in ("target", "value", "limit", "met"):

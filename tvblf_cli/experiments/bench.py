@@ -299,14 +299,41 @@ def controller_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None
     return result
 
 
+CARTESIAN_POSTURE = {7: [0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]}
+"""Posture the bench's Cartesian row starts from and resolves redundancy towards, by joint count (an elbow-bent,
+non-singular pose of the iiwa14; the article's q = 0 is the stretched, singular one). Other arms: their ranges'
+middles."""
+
+
+def cartesian_trajectory(base: Any, duration: float) -> dict[str, Any]:
+    """A Cartesian row for the bench: the flange draws a 0.1 m circle in the plane x = const through its pose at
+    the posture, one turn per 2 pi s (the sinusoid's period on fig1) after a 1 s ramp, orientation held. It cannot
+    draw the sinusoid's own flange path (sin t on every joint passes the singular q = 0), so its motion differs
+    from the other rows' (the arm's and the law's cost barely depend on it; the target is judged on the evaluator's
+    cost, which does not depend on the motion at all). The knots are the conversion's default."""
+    from tvblf_cli.tasks.ik import _Flange
+
+    arm = base.arm
+    lo, hi = arm.ranges[:, 0], arm.ranges[:, 1]
+    posture = np.asarray(CARTESIAN_POSTURE.get(arm.n, np.where(np.isfinite(lo) & np.isfinite(hi),
+                                                                0.5 * (lo + hi), 0.0)), dtype=np.float64)
+    pos, _ = _Flange(base.scenario.robot, arm).pose(posture)
+    radius = 0.1
+    center = (pos - radius * np.array([0.0, 1.0, 0.0])).tolist()  # phase 0 is the plane's y axis: start at pos
+    return {"kind": "cartesian", "posture": posture.tolist(),
+            "path": {"kind": "circle", "center": center, "radius": radius, "normal": [1.0, 0.0, 0.0],
+                     "period": 2.0 * np.pi, "ramp": 1.0}}
+
+
 def reference_trajectories(trajectory: Any, n: int, duration: float,
-                           folder: Path) -> dict[str, dict[str, Any] | None]:
+                           folder: Path, base: Any = None) -> dict[str, dict[str, Any] | None]:
     """The new reference kinds as overrides of the bench scenario (its own law), each drawing the scenario's own
     sinusoid (the article's sin t on fig1) so that the arm, the law and MuJoCo do the same work and only the
     evaluator differs (a different motion changes the physics' cost by more than the 3 % measured: contacts, the
     law's activity): a five-harmonic Fourier series whose first harmonic is that sinusoid (A sin(w t + phi) + c is
     a = A w cos(phi), b = -A w sin(phi) at w_f = w; exact when every moving joint shares w), the replay of it
-    sampled at 100 Hz from a CSV, and waypoints through it every 0.1 s, passed through (the velocity rule)."""
+    sampled at 100 Hz from a CSV, and waypoints through it every 0.1 s, passed through (the velocity rule); with
+    ``base`` (the loaded bench scenario) also a Cartesian circle (:func:`cartesian_trajectory`)."""
     from tvblf_cli.scenario.types import joint_array
     from tvblf_cli.tasks import reference
 
@@ -329,31 +356,36 @@ def reference_trajectories(trajectory: Any, n: int, duration: float,
         "fourier": {"kind": "fourier", "base_frequency": wf, "a": [[float(x)] + zeros for x in a],
                     "b": [[float(x)] + zeros for x in b], "offset": c.tolist()},
         "file": {"kind": "file", "path": str(csv)},
+        **({"cartesian": cartesian_trajectory(base, duration)} if base is not None and base.arm.n >= 6 else {}),
     }
 
 
-def _reference_eval_ns(kind: int, P: np.ndarray, n: int, dt: float, calls: int = 200_000) -> float:
+def _reference_eval_ns(kind: int, P: np.ndarray, n: int, dt: float, calls: int = 200_000,
+                       span: int = 0) -> float:
     """Nanoseconds per compiled reference.evaluate call at monotone times dt apart (the loop's pattern), the
-    minimum of 5 runs: the evaluator's own cost, free of the physics' noise."""
+    minimum of 5 runs: the evaluator's own cost, free of the physics' noise. ``span`` > 0: the times wrap after
+    that many steps (the timed run's length), so that every call falls inside the table a run of that length
+    reads, not in the cheap hold after its last knot (one backward jump per wrap: a bisection)."""
     from numba import njit
 
     from tvblf_cli.tasks import reference
 
     @njit(cache=False)
-    def go(kind, P, dt, calls, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
+    def go(kind, P, dt, calls, span, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
         acc = 0.0
         for k in range(calls):
-            reference.evaluate(kind, P, k * dt, q, dq, ddq, dddq)
+            reference.evaluate(kind, P, (k % span) * dt, q, dq, ddq, dddq)
             acc += q[0]
         return acc
 
     out = [np.zeros(n) for _ in range(4)]
-    go(kind, P.copy(), dt, 10, *out)
+    span = span if span > 0 else calls
+    go(kind, P.copy(), dt, 10, span, *out)
     best = np.inf
     for _ in range(5):
         Pc = P.copy()
         t0 = time.perf_counter()
-        go(kind, Pc, dt, calls, *out)
+        go(kind, Pc, dt, calls, span, *out)
         best = min(best, time.perf_counter() - t0)
     return best / calls * 1e9
 
@@ -365,23 +397,27 @@ def reference_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None]
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-ref-") as tmp:
         folder = Path(tmp)
-        kinds = reference_trajectories(base.scenario.trajectory, base.arm.n, n_steps * dt, folder)
+        kinds = reference_trajectories(base.scenario.trajectory, base.arm.n, n_steps * dt, folder, base)
         scen = {kind: _load(opts.scenario, [f"duration={n_steps * dt!r}"]
                             + ([f"trajectory={json.dumps(traj)}"] if traj is not None else []))
                 for kind, traj in kinds.items()}
         samples: dict[str, list[float]] = {kind: [] for kind in scen}
+        statuses: dict[str, str] = {}
         for loaded in scen.values():
             closed_loop_step(loaded, folder)  # warm-up
         for r in range(opts.repeats):
             log(f"references: repeat {r + 1}/{opts.repeats}")
             for kind, loaded in scen.items():
-                samples[kind].append(closed_loop_step(loaded, folder)["wall"])
+                timed = closed_loop_step(loaded, folder)
+                samples[kind].append(timed["wall"])
+                statuses[kind] = timed["status"] if timed["steps"] >= n_steps else f"{timed['status']} after {timed['steps']} steps"
         from tvblf_cli.tasks import reference
 
-        evals = {}
+        evals, sizes = {}, {}
         for kind, loaded in scen.items():
             code, P = reference.pack(loaded.scenario.trajectory, base.arm.n)
-            evals[kind] = _reference_eval_ns(code, P, base.arm.n, dt)
+            evals[kind] = _reference_eval_ns(code, P, base.arm.n, dt, span=n_steps)
+            sizes[kind] = int(P.nbytes)
     sin = min(samples["sinusoid"])
     for kind, s in samples.items():
         # the evaluator's extra cost per step (one evaluation per control update and logged row, here every
@@ -389,7 +425,8 @@ def reference_costs(opts: BenchOptions, n_steps: int, log: Callable[[str], None]
         extra = (evals[kind] - evals["sinusoid"]) * 1e-9 / sin
         out[kind] = {"log_step_us": min(s) * 1e6, "ratio_to_sinusoid": min(s) / sin,
                      "median_ratio_to_sinusoid": float(np.median(s) / np.median(samples["sinusoid"])),
-                     "eval_ns": evals[kind], "eval_ratio_to_sinusoid": 1.0 + extra}
+                     "eval_ns": evals[kind], "eval_ratio_to_sinusoid": 1.0 + extra, "table_bytes": sizes[kind],
+                     "status": statuses.get(kind, "")}
     return out
 
 

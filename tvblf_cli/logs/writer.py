@@ -234,6 +234,27 @@ class LogWriter:
         ds.attrs["units"] = units
         return ds
 
+    def write_derived(self, ds: Any, start: int, values: np.ndarray) -> None:
+        """Rows ``start ..`` of a dataset from :meth:`create_derived`, as whole chunks written directly, like the
+        streamed rows (``start`` a multiple of its chunk rows; the last chunk zero-padded beyond the extent).
+        Not ``ds[a:b] = values``: that goes through HDF5's chunk cache, which h5py 3.16 sizes at 8 MiB per dataset
+        and which fills to it with the written chunks: ~50 MB for the six task/ datasets of a long run, the peak
+        memory's whole growth with duration (docs/tasks.md, "Memory")."""
+        rows = int(ds.shape[0])
+        cr = int(ds.chunks[0])
+        if start % cr:
+            raise ValueError(f"LogWriter.write_derived: start {start} is not a multiple of the chunk rows {cr}")
+        values = np.asarray(values)
+        tail = tuple(int(x) for x in ds.shape[1:])
+        buf = np.zeros((cr, *tail), dtype=ds.dtype)
+        for r0 in range(0, values.shape[0], cr):
+            at = start + r0
+            valid = min(cr, values.shape[0] - r0, rows - at)
+            buf[:valid] = values[r0:r0 + valid]  # to f4 if stored so: round to nearest, as HDF5 would
+            buf[valid:] = 0.0
+            data: Any = _shuffle_deflate(buf) if self._deflate else buf
+            ds.id.write_direct_chunk((at,) + (0,) * len(tail), data)
+
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
         self._drain()  # metadata after the chunks, in the same order as without the thread (reproducible files)
         target = self._file[where] if where != "/" else self._file

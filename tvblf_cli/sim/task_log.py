@@ -30,8 +30,11 @@ DATASETS = (
     ("task/orientation_error", 0, "rad"),
 )
 BLOCK_ROWS = 8192
-"""Rows read, converted and written at a time: a few MB at most, so a long run's peak memory is its short run's
-(tests/experiments/test_bench.py: test_memory_does_not_grow_with_duration; 65 536 rows cost ~25 MB more)."""
+"""Rows read, converted and written at a time (rounded down to whole chunks of the log, at least one): a few MB at
+most, so a long run's peak memory is its short run's (tests/experiments/test_bench.py:
+test_memory_does_not_grow_with_duration; 65 536 rows cost ~25 MB more). The blocks go to disk as whole chunks,
+around HDF5's chunk cache (LogWriter.write_derived: through it, a 3600 s run at log_every 10 peaked 50 MB higher
+than a 60 s one)."""
 
 
 @njit(cache=True)
@@ -108,6 +111,17 @@ class FlangeKinematics:
         return pos, quat
 
 
+def _uncached(f: Any, name: str) -> Any:
+    """Dataset ``name`` of file ``f`` opened without a chunk cache: its blocks are read once, in order, and the
+    cache (8 MiB per dataset in h5py 3.16) would only fill to its size (+16 MB of peak memory for state/q and
+    reference/q of a long run)."""
+    import h5py
+
+    dapl = h5py.h5p.create(h5py.h5p.DATASET_ACCESS)
+    dapl.set_chunk_cache(0, 0, 1.0)
+    return h5py.Dataset(h5py.h5d.open(f.id, name.encode(), dapl=dapl))
+
+
 def write(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = None) -> None:
     """Add the task/ datasets to the writer's file (every row is on disk: after ``writer.end_rows()``).
 
@@ -120,14 +134,19 @@ def write(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = 
         shape = (rows,) if width == 0 else (rows, width)
         out[name] = writer.create_derived(name, shape, units, float32)
     fk = FlangeKinematics(model, n)
-    for start in range(0, rows, BLOCK_ROWS):
-        stop = min(rows, start + BLOCK_ROWS)
-        pos, quat = fk(f["state/q"][start:stop])
-        pos_d, quat_d = fk(f["reference/q"][start:stop])
+    if rows == 0:
+        return
+    q, q_d = _uncached(f, "state/q"), _uncached(f, "reference/q")
+    chunk = int(next(iter(out.values())).chunks[0])
+    step = chunk * max(1, BLOCK_ROWS // chunk)
+    for start in range(0, rows, step):
+        stop = min(rows, start + step)
+        pos, quat = fk(q[start:stop])
+        pos_d, quat_d = fk(q_d[start:stop])
         block = {"task/flange_pos": pos, "task/flange_pos_d": pos_d, "task/flange_quat": quat,
                  "task/flange_quat_d": quat_d, "task/position_error": np.linalg.norm(pos_d - pos, axis=1),
                  "task/orientation_error": quat_angle(quat, quat_d)}
         if margin is not None:
             block["task/margin"] = margin(f["time"][start:stop], pos, pos_d)
         for name, values in block.items():
-            out[name][start:stop] = values
+            writer.write_derived(out[name], start, values)
