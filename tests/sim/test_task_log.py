@@ -158,8 +158,10 @@ def test_ik_is_reported_in_the_log_and_claims_read_task_metrics(logs):
     from tvblf_cli.logs import read_log
 
     log = read_log(logs[1])
-    assert log.attrs["ik_knots"] == 301 and log.attrs["ik_knot_spacing"] == pytest.approx(0.001)
+    # knot_every: null: knots 40 ms apart (a smooth circle passes the check at every control instant first time)
+    assert log.attrs["ik_knot_spacing"] == pytest.approx(0.04) and log.attrs["ik_knots"] < 20
     assert log.attrs["ik_max_position_error"] < 1e-10
+    assert log.attrs["ik_control_position_error"] < 1e-7 and log.attrs["ik_control_orientation_error"] < 1e-7
     assert 0 < log.attrs["ik_seconds"] < 60
     assert "ik_seconds" not in read_log(logs[0]).attrs  # a joint reference has no conversion
     metric_of = _metric_lookup({"circle": log})

@@ -79,9 +79,13 @@ def _check_consistent(loaded, orient=True, tol=1e-6):
     # q(t + dt/2) of a smooth motion is the knots' mean less dt^2/16 (ddq_k + ddq_k+1), to O(dt^4 d4q/dt4)
     mid = 0.5 * (q[1:] + q[:-1]) - dt * dt / 16 * (ddq[1:] + ddq[:-1])
     qmid, _, ddq_mid, _ = reference.sample(sc.trajectory, times[:-1] + dt / 2, n)
-    # (with 10 ms knots the knots' null-space accelerations are O(h^2) differences: a few 1e-9 rad here; knot
-    # velocities inconsistent with the positions, the failure this guards against, gave ~1e-6)
-    assert np.abs(qmid - mid).max() < 1e-8 * max(1.0, np.abs(ddq).max())
+    # (knot velocities inconsistent with the positions, the failure this guards against, gave ~1e-6; with knots
+    # wider apart than the control instants (knot_every: null) the instants fall inside segments, and where the
+    # path itself has a jerk jump, inside a segment, the interpolant differs from the motion's own curvature there
+    # by more than this bound; the flange check above still holds, at every instant)
+    if np.isclose(result.times[1] - result.times[0], dt):
+        assert np.abs(qmid - mid).max() < 1e-8 * max(1.0, np.abs(ddq).max())
+    assert result.control_position_error < 1e-7 and result.control_orientation_error < 1e-7
     assert np.abs(np.diff(q, axis=0)).max() <= np.abs(dq).max() * dt * 1.01 + 1e-12  # no jump
     assert np.abs(ddq_mid).max() < 1.5 * np.abs(ddq).max() + 1e-9
     lo, hi = arm.ranges[:, 0], arm.ranges[:, 1]
@@ -92,16 +96,15 @@ def _check_consistent(loaded, orient=True, tol=1e-6):
 
 @pytest.mark.parametrize("knot_every", [None, 1])
 def test_panda_circle_with_fixed_orientation(tmp_path, knot_every):
-    """Knots every 10 ms (knot_every: null) or at every control instant (the default): on the path at every control
-    instant alike."""
+    """Knots as the check at every control instant chooses them (knot_every: null, the default: 40 ms here) or at
+    every control instant: on the path at every control instant alike."""
     traj = {"kind": "cartesian", "posture": READY, "knot_every": knot_every,
             "path": {"kind": "circle", "center": [0.307, 0.0, 0.59], "radius": 0.1, "normal": [1.0, 0.0, 0.0],
                      "period": 1.0, "ramp": 0.3}}
     loaded = _load(tmp_path, traj, duration=1.2)
     q, dq, ddq = _check_consistent(loaded)
-    # the ramp starts from rest; ddq's null-space part is a one-sided difference of the knots' velocities there,
-    # O(h^2 d3q/dt3): ~3e-5 rad/s^2 with 10 ms knots, ~1e-8 with a knot per ms
-    assert np.abs(dq[0]).max() < 1e-10 and np.abs(ddq[0]).max() < (1e-4 if knot_every is None else 1e-6)
+    # the ramp starts from rest: joints at rest, acceleration exactly the rule's derivative there (0)
+    assert np.abs(dq[0]).max() < 1e-10 and np.abs(ddq[0]).max() < 1e-9
 
 
 def test_iiwa_line_rest_to_rest_and_held(tmp_path):
@@ -280,4 +283,7 @@ def test_validate_prints_the_conversion(tmp_path, run_cli):
     (tmp_path / "line.yaml").write_text(yaml.safe_dump(body))
     res = run_cli("validate", "line.yaml")
     assert res.returncode == 0, res.stderr
-    assert "# inverse kinematics: 301 knots (0.001 s apart) in" in res.stdout
+    # knot_every: null: 40 ms knots first, kept (a smooth line), checked at every 1 ms control instant; 0..320 ms
+    # and the line's end at 300 ms, a breakpoint
+    assert "# inverse kinematics: 10 knots (0.04 s apart) in" in res.stdout
+    assert "at every control instant" in res.stdout

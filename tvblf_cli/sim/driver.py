@@ -445,10 +445,12 @@ def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int
                 ik_result = getattr(loaded.scenario.trajectory, "_ik", None)
                 if ik_result is not None:  # a Cartesian path: how its conversion went (docs/tasks.md)
                     r = ik_result[0]
-                    attrs.update(ik_seconds=r.seconds, ik_knots=len(r.times), ik_knot_spacing=float(r.times[1] - r.times[0]),
+                    attrs.update(ik_seconds=r.seconds, ik_knots=len(r.times), ik_knot_spacing=r.spacing,
                                  ik_max_position_error=r.max_position_error,
                                  ik_max_orientation_error=r.max_orientation_error,
-                                 ik_min_singular_value=r.min_singular_value)
+                                 ik_min_singular_value=r.min_singular_value,
+                                 ik_control_position_error=r.control_position_error,
+                                 ik_control_orientation_error=r.control_orientation_error)
                 writer.set_attrs(attrs)
                 for name, units in joint_units(columns, plant.arm.joint_types).items():
                     writer.file[name].attrs["joint_units"] = json.dumps(units)

@@ -142,11 +142,12 @@ class CartesianSpec(StrictModel):
         default=1.0, ge=0, description="Rate (1/s) at which the null-space motion pulls the joints towards the "
         "posture (redundant arms; 0: least joint velocity only)")
     knot_every: Optional[Annotated[int, Field(ge=1, le=1000)]] = Field(
-        default=1, description="Solve the IK (and put a knot of the joint reference) at every n-th control "
-        "instant: for a smooth path the quintic Hermite between knots, with exact q, dq and ddq at them, keeps the "
-        "flange on the path to O(h^6) at every control instant, and memory and IK time shrink n-fold (a spline "
-        "through waypoints has jerk jumps there: less exact between knots; docs/tasks.md). 1 (the default): "
-        "every control instant; null: a knot every 10 ms")
+        default=None, description="Solve the IK (and put a knot of the joint reference) at every n-th control "
+        "instant: the quintic Hermite between knots, with exact q, dq and ddq at them, is within O(h^6) of the "
+        "motion, and memory and IK time shrink n-fold. null (the default): the widest spacing from 40 ms down, "
+        "halved until forward kinematics of the reference is within 1e-7 m / rad of the path at every control "
+        "instant; an explicit n is refused if it leaves the path by more than 1e-6 (docs/tasks.md); 1: a knot at "
+        "every control instant")
     singular_tolerance: float = Field(
         default=1e-3, gt=0, description="Smallest singular value of the flange Jacobian (m or rad per rad) "
         "accepted along the path; below it the pose is called singular and the path refused")

@@ -9,9 +9,10 @@ The path (:mod:`tvblf_cli.tasks.cartesian`) is solved at every control instant t
 * **redundancy** (the stated rule): least joint velocity plus a posture task in the Jacobian's null space,
   dq_d = J^+ xdot_d + N k (q_posture - q), N = I - J^+ J, k = ``posture_gain`` (1/s): the joints move as little as
   the path allows and drift back towards the posture where the path leaves them free;
-* **acceleration**: its row-space part exactly, J^+ (xddot_d - Jdot dq_d) (the only one with J ddq = xddot - Jdot
-  dq), and its null-space part N d(dq_d)/dt from a central difference of the null-space velocities of neighbouring
-  instants (the posture term varies smoothly; its derivative needs no more than second order).
+* **acceleration**: the exact time derivative of that rule at each knot (the pseudo-inverse's derivative at
+  constant rank, :func:`_acceleration`, with Pinocchio's dJ/dt): its row-space part is J^+ (xddot_d - Jdot dq_d)
+  (the only one with J ddq = xddot - Jdot dq); its null-space part is exact too, so knots far apart still carry
+  the motion's own acceleration.
 
 The Newton corrections lie in J's row space, so the null-space component of q follows the prediction, i.e. the
 integral of dq_d: q, dq and ddq at the knots are those of one smooth motion, and the quintic-Hermite reference
@@ -32,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from tvblf_cli.errors import ScenarioError
-from tvblf_cli.tasks.cartesian import CartesianSpec, WaypointsPath, holds_orientation, sample_path
+from tvblf_cli.tasks.cartesian import CartesianSpec, CirclePath, LinePath, WaypointsPath, holds_orientation, sample_path
 
 TOL = 1e-11
 """Task error (m, rad) at which Newton stops at each instant (the requirement is 1e-6)."""
@@ -56,6 +57,20 @@ class IKResult:
     max_position_error: float
     max_orientation_error: float
     min_singular_value: float
+    R_posture: np.ndarray | None = None
+    """The flange's orientation at the posture (what ``orientation: fixed`` holds)."""
+    control_position_error: float = float("nan")
+    """Largest |FK(q_d(t)) - x_d(t)| (m) over every control instant, FK on MuJoCo's model of the plant (a second
+    source: the IK ran on Pinocchio's), after the knots were interpolated (:func:`check_at_instants`)."""
+    control_orientation_error: float = float("nan")
+    """The same for the orientation (rad; 0 when it is free)."""
+    tries: int = 1
+    """Knot spacings tried (``knot_every: null`` halves the spacing until the check holds)."""
+
+    @property
+    def spacing(self) -> float:
+        """The widest gap between knots (s): the uniform spacing, short gaps next to the path's breakpoints aside."""
+        return float(np.diff(self.times).max()) if len(self.times) > 1 else 0.0
 
 
 class _Flange:
@@ -106,6 +121,15 @@ class _Flange:
         M = self.pin.updateFramePlacement(self.model, self.data, self.fid)
         return M.translation.copy(), M.rotation.copy()
 
+    def jacobian_dot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """dJ/dt (6, n) of the world-aligned flange Jacobian along dq (Pinocchio's LOCAL_WORLD_ALIGNED time
+        variation: the derivative of that Jacobian, 2e-10 from a central difference on the Panda)."""
+        v = self.v
+        v[self.cols] = dq
+        self.pin.computeJointJacobiansTimeVariation(self.model, self.data, self.config(q), v)
+        self.pin.updateFramePlacement(self.model, self.data, self.fid)
+        return np.asarray(self.pin.getFrameJacobianTimeVariation(self.model, self.data, self.fid, self.LWA))[:, self.cols]
+
     def jdot_qdot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         v = self.v
         v[self.cols] = dq
@@ -143,6 +167,22 @@ def _rates(J, pinv, xdot, posture_pull):  # type: ignore[no-untyped-def]
     n = J.shape[1]
     N = np.eye(n) - pinv @ J
     return pinv @ xdot + N @ posture_pull, N
+
+
+@njit(cache=True)
+def _acceleration(J, Jd, pinv, xdot, xddot, pull, gain, dq):  # type: ignore[no-untyped-def]
+    """d(dq_d)/dt of dq_d = J^+ xdot + N pull (N = I - J^+ J, pull = gain (q_posture - q)), exactly: the
+    derivative of the pseudo-inverse at constant rank (Golub and Pereyra 1973),
+    dJ^+ = -J^+ Jd J^+ + J^+ J^+T Jd^T (I - J J^+) + N Jd^T J^+T J^+, dN = -(dJ^+ J + J^+ Jd), d(pull)/dt =
+    -gain dq. Its row-space part is J^+ (xddot - Jd dq), the only one with J ddq = xddot - Jd dq; the null-space
+    part is exact too, so knots tens of milliseconds apart carry the acceleration of the motion (a difference of
+    neighbouring knots' velocities did not: O(h^2), and across a stop it left the joints creeping after it)."""
+    m, n = J.shape
+    N = np.eye(n) - pinv @ J
+    P = np.eye(m) - J @ pinv
+    dpinv = -pinv @ Jd @ pinv + pinv @ pinv.T @ Jd.T @ P + N @ Jd.T @ pinv.T @ pinv
+    dN = -(dpinv @ J + pinv @ Jd)
+    return dpinv @ xdot + pinv @ xddot + dN @ pull - gain * (N @ dq)
 
 
 def structural_rank(flange: _Flange, rows: slice, posture: np.ndarray) -> int:
@@ -261,15 +301,13 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
                             "directions, too few to hold an orientation along a path; use orientation: free "
                             "(position only)")
     K = len(times)
-    Q, DQ, DDQ_ROW = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
-    NULL = np.empty((K, n, n))
+    Q, DQ, DDQ = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
     k_post = spec.posture_gain
     max_pos = max_rot = 0.0
     min_sv = np.inf
     XDOT = np.ascontiguousarray(np.hstack([path.dx, path.w]) if orient else path.dx)
     XDDOT = np.ascontiguousarray(np.hstack([path.ddx, path.dw]) if orient else path.ddx)
     q = posture.copy()
-    h = float(times[1] - times[0]) if K > 1 else 1.0
     for k in range(K):
         x_d = path.x[k]
         R_d = path.R[k] if path.R is not None else None
@@ -278,10 +316,10 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
             if ok and k_post > 0.0:
                 q, e, J, pinv, s, ok = _closest_to_posture(flange, q, posture, x_d, R_d, rows, rank)
         else:
-            # second order prediction with the latest null-space acceleration estimate (so that the null-space
-            # part of q, which Newton leaves alone, is the integral of dq_d)
-            acc = DDQ_ROW[k - 1] + (NULL[k - 1] @ (DQ[k - 1] - DQ[k - 2]) / h if k >= 2 else 0.0)
-            q_pred = Q[k - 1] + h * DQ[k - 1] + 0.5 * h * h * acc
+            # second order prediction (so that the null-space part of q, which Newton leaves alone, is the
+            # integral of dq_d)
+            h = float(times[k] - times[k - 1])  # knots need not be evenly spaced (the path's breakpoints)
+            q_pred = Q[k - 1] + h * DQ[k - 1] + 0.5 * h * h * DDQ[k - 1]
             q, e, J, pinv, s, ok = _chord(flange, q_pred, x_d, R_d, rows, rank, pinv)
             if not ok:
                 q, e, J, pinv, s, ok = _newton(flange, q, x_d, R_d, rows, rank, ITERATIONS, damped=False)
@@ -306,23 +344,17 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
                                 "direction: move the path away from the workspace boundary or change the posture")
         min_sv = min(min_sv, sv)
         Jt = np.ascontiguousarray(J[rows])
-        dq, N = _rates(Jt, pinv, XDOT[k], k_post * (posture - q))
-        jdq = flange.jdot_qdot(q, dq)[rows]
-        Q[k], DQ[k], NULL[k] = q, dq, N
-        DDQ_ROW[k] = pinv @ (XDDOT[k] - jdq)
+        pull = k_post * (posture - q)
+        dq, _ = _rates(Jt, pinv, XDOT[k], pull)
+        Jd = np.ascontiguousarray(flange.jacobian_dot(q, dq)[rows])
+        Q[k], DQ[k] = q, dq
+        DDQ[k] = _acceleration(Jt, Jd, pinv, XDOT[k], XDDOT[k], pull, k_post, dq)
         max_pos = max(max_pos, float(np.linalg.norm(e[:3])))
         if orient:
             max_rot = max(max_rot, float(np.linalg.norm(e[3:])))
-    DDQ = DDQ_ROW.copy()
-    if K >= 3:
-        d = np.empty((K, n))
-        d[1:-1] = (DQ[2:] - DQ[:-2]) / (2 * h)
-        d[0] = (-3 * DQ[0] + 4 * DQ[1] - DQ[2]) / (2 * h)
-        d[-1] = (3 * DQ[-1] - 4 * DQ[-2] + DQ[-3]) / (2 * h)
-        DDQ += np.einsum("kij,kj->ki", NULL, d)
     _check_ranges(spec, arm, times, Q, where)
     return IKResult(np.asarray(times, dtype=np.float64).copy(), Q, DQ, DDQ, _time.perf_counter() - started,
-                    max_pos, max_rot, min_sv)
+                    max_pos, max_rot, min_sv, R_posture if orient else None)
 
 
 def _check_ranges(spec: CartesianSpec, arm: Any, times: np.ndarray, Q: np.ndarray, where: str) -> None:
@@ -364,25 +396,89 @@ def control_instants(scenario: Any) -> np.ndarray:
     return np.arange(max(K, 2)) * period
 
 
-KNOT_SPACING = 0.01
-"""Default spacing (s) of the joint reference's knots: at 10 ms the quintic Hermite between knots with exact q, dq,
-ddq keeps the flange within 1e-11 m of the examples' circle at every 1 ms control instant (docs/tasks.md), at a
-tenth of the IK time and memory of a knot per millisecond."""
+KNOT_SPACING = 0.04
+"""Widest spacing (s) of the joint reference's knots ``knot_every: null`` (the default) tries first: the quintic
+Hermite between knots with exact q, dq, ddq is within O(h^6) of the motion, so a smooth path holds the flange far
+inside :data:`CONSISTENCY` at every control instant with knots tens of milliseconds apart (docs/tasks.md: the
+memory and IK time shrink by the same factor); where it does not (the jerk jumps of a spline through waypoints), the
+spacing is halved until it does, down to every control instant."""
+CONSISTENCY = 1e-7
+"""Largest FK error (m, rad) of the interpolated joint reference at any control instant that the automatic knot
+spacing accepts: a tenth of the issue's 1e-6, as margin for the second source's own rounding."""
+REQUIRED = 1e-6
+"""The issue's bound: an explicit ``knot_every`` whose reference is farther than this from the path at a control
+instant is refused."""
+CHECK_BLOCK = 8192
+"""Control instants checked at a time (memory flat in the run's length)."""
 
 
-def knot_times(scenario: Any) -> np.ndarray:
-    """Where the IK is solved and the joint reference has its knots: every control instant, or every
-    ``knot_every``-th one (the quintic Hermite between knots with exact q, dq, ddq is within O(h^6) of the motion:
-    memory and IK time shrink by that factor, the check at every control instant still applies)."""
-    t = control_instants(scenario)
+def auto_knot_every(scenario: Any) -> list[int]:
+    """The knot_every values tried, coarsest first: the one nearest :data:`KNOT_SPACING`, halved down to 1 (an
+    explicit ``knot_every``: that one only)."""
     every = getattr(scenario.trajectory, "knot_every", 1)
-    if every is None:  # auto: a knot every KNOT_SPACING seconds, or every control instant if they are sparser
-        every = max(1, int(round(KNOT_SPACING / float(t[1] - t[0]))))
-    every = int(every)
+    if every is not None:
+        return [int(every)]
+    t = control_instants(scenario)
+    e = max(1, int(round(KNOT_SPACING / float(t[1] - t[0]))))
+    out = [e]
+    while e > 1:
+        e = max(1, e // 2)
+        out.append(e)
+    return out
+
+
+def breakpoints(spec: CartesianSpec) -> list[float]:
+    """Times (s) where the path's motion is not smooth (its jerk jumps): a waypoint, a line's end, a circle's ramp
+    end. A knot there keeps the quintic Hermite exact across them (with 40 ms knots a spline through waypoints at
+    0.3 s steps left the flange ~1e-7 m off between knots; with knots on the waypoints 4e-10)."""
+    p = spec.path
+    if isinstance(p, WaypointsPath):
+        return [float(x) for x in p.times]
+    if isinstance(p, LinePath):
+        return [0.0, float(p.duration)]
+    if isinstance(p, CirclePath) and p.ramp > 0.0:
+        return [0.0, float(p.ramp)]
+    return [0.0]
+
+
+def knot_times(scenario: Any, every: int | None = None) -> np.ndarray:
+    """Where the IK is solved and the joint reference has its knots: every control instant, or every ``every``-th
+    one (default: the first of :func:`auto_knot_every`) plus the control instants nearest the path's
+    :func:`breakpoints`; the last knot at or after the run's end."""
+    t = control_instants(scenario)
+    every = auto_knot_every(scenario)[0] if every is None else int(every)
     if every <= 1:
         return t
     K = int(np.ceil((len(t) - 1) / every)) + 1
-    return np.arange(max(K, 2)) * (t[1] - t[0]) * every
+    idx = np.arange(max(K, 2)) * every
+    dt = float(t[1] - t[0])
+    extra = [int(round(b / dt)) for b in breakpoints(scenario.trajectory) if 0.0 <= b / dt <= idx[-1]]
+    return np.unique(np.concatenate([idx, np.asarray(extra, dtype=np.int64)])) * dt
+
+
+def check_at_instants(spec: CartesianSpec, scenario: Any, arm: Any, P: np.ndarray,
+                      R_posture: np.ndarray | None) -> tuple[float, float]:
+    """(max position error m, max orientation error rad) of the packed joint reference P against the path, at every
+    control instant of the run, with FK on MuJoCo's model of the plant (tvblf_cli.tasks.flange_fk's compiled batch:
+    ~1 us an instant), in blocks of :data:`CHECK_BLOCK` instants."""
+    from tvblf_cli.robots.model import build_mujoco
+    from tvblf_cli.tasks.flange_fk import FlangeKinematics, quat_angle, rotations_to_quats
+    from tvblf_cli.tasks import ppoly
+
+    model, _ = build_mujoco(scenario.robot, arm=arm)
+    fk = FlangeKinematics(model, arm.n)
+    t_all = control_instants(scenario)
+    P = P.copy()
+    worst_pos = worst_rot = 0.0
+    for a in range(0, len(t_all), CHECK_BLOCK):
+        t = t_all[a:a + CHECK_BLOCK]
+        q = ppoly.sample(P, t)[0]
+        pos, quat = fk(q)
+        path = sample_path(spec, t, R_posture, arm.n)
+        worst_pos = max(worst_pos, float(np.linalg.norm(pos - path.x, axis=1).max()))
+        if path.R is not None:
+            worst_rot = max(worst_rot, float(quat_angle(quat, rotations_to_quats(path.R)).max()))
+    return worst_pos, worst_rot
 
 
 def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | None:
@@ -391,32 +487,60 @@ def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | No
     import hashlib
     import json
 
-    from tvblf_cli.tasks import ppoly
-
     spec = scenario.trajectory
     if not isinstance(spec, CartesianSpec):
         return None
-    times = knot_times(scenario)
+    instants = control_instants(scenario)
     posture = default_posture(scenario, arm)
     key = hashlib.sha256(json.dumps([spec.model_dump(mode="json"), arm.sha256, list(arm.joints), arm.ref,
-                                     times[1] - times[0], len(times), posture.tolist()]).encode()).hexdigest()
+                                     instants[1] - instants[0], len(instants), posture.tolist(),
+                                     scenario.robot.model_dump(mode="json")]).encode()).hexdigest()
     if spec._ik is not None and spec._ik[1] == key:
         return spec._ik[0]  # type: ignore[no-any-return]
     if key not in _CACHE:
-        result = solve(spec, arm, scenario.robot, times, posture, where)
-        seg = ppoly.build(result.times, result.q, result.dq, result.ddq, where=where)
+        result, P = _converted(spec, scenario, arm, posture, where)
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = (result, ppoly.pack(seg))
+        _CACHE[key] = (result, P)
     result, P = _CACHE[key]
     spec._joint = P
     spec._ik = (result, key)
     return result
 
 
+def _converted(spec: CartesianSpec, scenario: Any, arm: Any, posture: np.ndarray,
+               where: str) -> tuple[IKResult, np.ndarray]:
+    """IK at the knots, the quintic Hermite through them, and the check at every control instant: with
+    ``knot_every: null`` the spacings of :func:`auto_knot_every` in turn until the check is within
+    :data:`CONSISTENCY`; an explicit ``knot_every`` is refused beyond :data:`REQUIRED`."""
+    import dataclasses
+
+    from tvblf_cli.tasks import ppoly
+
+    ladder = auto_knot_every(scenario)
+    started = _time.perf_counter()
+    tries = 0
+    for every in ladder:
+        tries += 1
+        result = solve(spec, arm, scenario.robot, knot_times(scenario, every), posture, where)
+        P = ppoly.pack(ppoly.build(result.times, result.q, result.dq, result.ddq, where=where))
+        pos, rot = check_at_instants(spec, scenario, arm, P, result.R_posture)
+        limit = CONSISTENCY if spec.knot_every is None else REQUIRED
+        if max(pos, rot) <= limit or every == 1:
+            break
+    result = dataclasses.replace(result, seconds=_time.perf_counter() - started, control_position_error=pos,
+                                 control_orientation_error=rot, tries=tries)
+    if max(pos, rot) > REQUIRED:
+        raise ScenarioError(f"{where}.knot_every: with knots every {every} control instants the joint reference "
+                            f"leaves the path by {pos:.2g} m / {rot:.2g} rad at a control instant (> {REQUIRED:g}); "
+                            "use a smaller knot_every, or null (the spacing is then chosen by this check)")
+    return result, P
+
+
 def describe(result: IKResult) -> str:
     """One line for validate and run: how long the conversion took and how exactly it holds the path."""
-    spacing = float(result.times[1] - result.times[0])
+    spacing = result.spacing
     return (f"inverse kinematics: {len(result.times)} knots ({spacing:g} s apart) in {result.seconds:.2f} s; flange within "
-            f"{result.max_position_error:.1e} m and {result.max_orientation_error:.1e} rad of the path; smallest "
-            f"singular value {result.min_singular_value:.3g}")
+            f"{result.max_position_error:.1e} m and {result.max_orientation_error:.1e} rad of the path at the knots, "
+            f"{result.control_position_error:.1e} m and {result.control_orientation_error:.1e} rad at every control "
+            f"instant; smallest singular value {result.min_singular_value:.3g}")
