@@ -72,39 +72,159 @@ class CirclePath(StrictModel):
 Orientation4 = Annotated[list[float], Field(min_length=3, max_length=4)]
 
 
+PosFloat = Annotated[float, Field(gt=0)]
+
+
 class WaypointsPath(StrictModel):
-    """Positions (and optionally orientations) at given times."""
+    """Positions (and optionally orientations) at given times, or timed from the flange's limits (the joint
+    waypoints' rules, tasks/waypoints.py); optional dwell and repetition."""
 
     kind: Literal["waypoints"] = "waypoints"
     points: list[Vec3] = Field(min_length=2, description="Flange positions (m, world frame)")
-    times: list[float] = Field(description="Time of each point (s), from 0, strictly increasing")
+    times: Optional[list[float]] = Field(default=None, description="Arrival time at each point (s), from 0, "
+                                         "strictly increasing. Omit to time the motion from the limits")
     motion: Literal["rest", "through"] = Field(
         default="rest", description="rest: straight segments, at rest at every point; through: an interpolating "
         "spline through the points (at rest at the first and last only)")
     orientations: Optional[list[Orientation4]] = Field(
         default=None, description="Flange orientation at each point: a quaternion [w, x, y, z] or roll-pitch-yaw "
         "[r, p, y] (rad, world frame); slerped along each segment (motion: rest only)")
+    velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange speed limit (m/s) the timing "
+                                               "respects along each straight segment (without times)")
+    acceleration_limit: Optional[PosFloat] = Field(default=None, description="Flange acceleration limit (m/s^2)")
+    jerk_limit: Optional[PosFloat] = Field(default=None, description="Flange jerk limit (m/s^3)")
+    angular_velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange angular speed limit "
+                                                       "(rad/s) of the slerp (with orientations)")
+    angular_acceleration_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^2)")
+    angular_jerk_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^3)")
+    dwell: Union[float, list[float]] = Field(default=0.0, description="Hold time at each point after arriving (s): "
+                                             "one number for every point, or one per point (motion: rest)")
+    repeat: int = Field(default=1, ge=1, le=10**9, description="Play the path this many times (closed: the last "
+                        "point, and orientation, equal to the first)")
+    loop: bool = Field(default=False, description="Repeat for ever (closed path)")
+
+    def _limits(self) -> list[float | None]:
+        return [self.velocity_limit, self.acceleration_limit, self.jerk_limit, self.angular_velocity_limit,
+                self.angular_acceleration_limit, self.angular_jerk_limit]
+
+    def _dwell(self) -> np.ndarray:
+        K = len(self.points)
+        return np.asarray(self.dwell if isinstance(self.dwell, list) else [self.dwell] * K, dtype=np.float64)
 
     @model_validator(mode="after")
     def _shapes(self) -> "WaypointsPath":
-        if len(self.times) != len(self.points):
-            raise ValueError(f"times has {len(self.times)} values for {len(self.points)} points; give one per point")
-        if self.times[0] != 0.0:
-            raise ValueError(f"times[0] is {self.times[0]:g}; the first point is at t = 0")
-        for i in range(1, len(self.times)):
-            if not self.times[i] > self.times[i - 1]:
-                raise ValueError(f"times must strictly increase; times[{i}] = {self.times[i]:g} s is not after "
-                                 f"times[{i - 1}] = {self.times[i - 1]:g} s")
+        K = len(self.points)
+        limits = [x for x in self._limits() if x is not None]
+        if self.times is None and not limits:
+            raise ValueError("give times (one per point) or at least one of velocity_limit, acceleration_limit, "
+                             "jerk_limit (or their angular_ forms) to time the motion from")
+        if self.times is not None and limits:
+            raise ValueError("give times or limits (velocity_limit, acceleration_limit, jerk_limit, angular_...), "
+                             "not both")
+        if limits and self.motion != "rest":
+            raise ValueError("timing from limits needs motion: rest (the closed-form durations are those of "
+                             "rest-to-rest segments); give times for motion: through")
+        if any(x is not None for x in self._limits()[3:]) and self.orientations is None:
+            raise ValueError("angular limits need orientations (the flange's rotation between points)")
+        if self.times is not None:
+            if len(self.times) != K:
+                raise ValueError(f"times has {len(self.times)} values for {K} points; give one per point")
+            if self.times[0] != 0.0:
+                raise ValueError(f"times[0] is {self.times[0]:g}; the first point is at t = 0")
+            for i in range(1, K):
+                if not self.times[i] > self.times[i - 1]:
+                    raise ValueError(f"times must strictly increase; times[{i}] = {self.times[i]:g} s is not after "
+                                     f"times[{i - 1}] = {self.times[i - 1]:g} s")
         if self.orientations is not None:
-            if len(self.orientations) != len(self.points):
-                raise ValueError(f"orientations has {len(self.orientations)} entries for {len(self.points)} "
+            if len(self.orientations) != K:
+                raise ValueError(f"orientations has {len(self.orientations)} entries for {K} "
                                  "points; give one per point")
             if self.motion != "rest":
                 raise ValueError("orientations need motion: rest (orientation is slerped along rest-to-rest segments)")
             for i, o in enumerate(self.orientations):
                 if len(o) == 4 and float(np.linalg.norm(o)) < 1e-9:
                     raise ValueError(f"orientations[{i}] is a zero quaternion")
+        if isinstance(self.dwell, list) and len(self.dwell) != K:
+            raise ValueError(f"dwell has {len(self.dwell)} values for {K} points (one per point, or one for all)")
+        dwell = self._dwell()
+        if np.any(dwell < 0):
+            k = int(np.argmax(dwell < 0))
+            raise ValueError(f"dwell[{k}] is {dwell[k]:g}; a dwell is >= 0 s")
+        if np.any(dwell > 0) and self.motion != "rest":
+            raise ValueError("dwell needs motion: rest (a spline through the points does not stop at them)")
+        if self.times is not None:
+            for k in range(K - 1):
+                if dwell[k] >= self.times[k + 1] - self.times[k]:
+                    raise ValueError(f"dwell[{k}] = {dwell[k]:g} s leaves no time to reach points[{k + 1}] by "
+                                     f"times[{k + 1}] = {self.times[k + 1]:g} s")
+        else:
+            P = np.asarray(self.points, dtype=np.float64)
+            for k in range(K - 1):
+                same_o = self.orientations is None or self.orientations[k] == self.orientations[k + 1]
+                if np.all(P[k + 1] == P[k]) and same_o:
+                    raise ValueError(f"points[{k}] and points[{k + 1}] are the same: nothing to time the move by "
+                                     "(use dwell to hold a point)")
+        if self.repeat > 1 or self.loop:
+            closed = self.points[-1] == self.points[0] and (
+                self.orientations is None or self.orientations[-1] == self.orientations[0])
+            if not closed:
+                raise ValueError("repeat/loop needs a closed path: the last point (and orientation) must equal the "
+                                 f"first (add {self.points[0]} at the end)")
         return self
+
+    def schedule(self) -> "Schedule":
+        """Arrival times (given, or from the limits by the joint waypoints' closed form,
+        tasks.waypoints.rest_to_rest_durations: the segment's length against the linear limits, its rotation angle
+        against the angular ones), and the knots with a hold after each dwell."""
+        from tvblf_cli.tasks.waypoints import arrivals, rest_to_rest_durations
+
+        P = np.asarray(self.points, dtype=np.float64)
+        Rs = [rotation(o) for o in self.orientations] if self.orientations is not None else None
+        dwell = self._dwell()
+        if self.times is not None:
+            arrive = np.asarray(self.times, dtype=np.float64)
+        else:
+            D = np.linalg.norm(np.diff(P, axis=0), axis=1)[:, None]
+            ang = np.zeros_like(D)
+            if Rs is not None:
+                ang[:, 0] = [float(np.linalg.norm(_log3(Rs[k].T @ Rs[k + 1]))) for k in range(len(Rs) - 1)]
+            inf = float("inf")
+            lim = self._limits()
+            per = [None if lim[i] is None and lim[i + 3] is None else
+                   np.array([lim[i] or inf, lim[i + 3] or inf]) for i in range(3)]
+            arrive = arrivals(rest_to_rest_durations(np.hstack([D, ang]), *per), dwell)
+        times, pts, rots = [], [], []
+        for k in range(len(P)):
+            times.append(arrive[k])
+            pts.append(P[k])
+            rots.append(Rs[k] if Rs is not None else None)
+            if dwell[k] > 0:
+                times.append(arrive[k] + dwell[k])
+                pts.append(P[k])
+                rots.append(Rs[k] if Rs is not None else None)
+        period = float(arrive[-1] + dwell[-1])
+        plays = float("inf") if self.loop else float(self.repeat)
+        return Schedule(arrive, np.asarray(times), np.asarray(pts), rots if Rs is not None else None, period, plays)
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A waypoint path's timing: ``arrive`` (K,) per point; the knots ``times``, ``points``, ``rotations`` (a hold
+    after each dwell repeats its point); one play lasts ``period`` s, played ``plays`` times (inf: forever)."""
+
+    arrive: np.ndarray
+    times: np.ndarray
+    points: np.ndarray
+    rotations: list[np.ndarray] | None
+    period: float
+    plays: float
+
+    def local(self, t: np.ndarray) -> np.ndarray:
+        """Time within the play at run time t (after the last play: its end, held)."""
+        if self.plays <= 1.0 or self.period <= 0.0:
+            return t
+        end = self.plays * self.period
+        return np.where(t >= end, self.period, np.mod(t, self.period))
 
 
 PathSpec = Annotated[Union[LinePath, CirclePath, WaypointsPath], Field(discriminator="kind")]
@@ -248,14 +368,16 @@ def _segments(times: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray,
 
 
 def _waypoints(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, ...]:
-    P = np.asarray(p.points, dtype=np.float64)
-    times = np.asarray(p.times, dtype=np.float64)
+    sch = p.schedule()
+    t = sch.local(t)
+    P = sch.points
+    times = sch.times
     if p.motion == "through":
         from scipy.interpolate import make_interp_spline
 
         k = 5 if len(times) >= 6 else 3 if len(times) >= 4 else 1
         if k == 1:
-            return _waypoints(p.model_copy(update={"motion": "rest"}), t)
+            return _waypoints(p.model_copy(update={"motion": "rest", "repeat": 1, "loop": False}), t)
         # clamped ends (zero velocity and, for the quintic, zero acceleration): the flange starts and ends at rest
         bc = [(1, np.zeros(3))] if k == 3 else [(1, np.zeros(3)), (2, np.zeros(3))]
         spl = make_interp_spline(times, P, k=k, bc_type=(bc, bc))
@@ -297,10 +419,10 @@ def _exp3(v: np.ndarray) -> np.ndarray:
 
 def _slerped(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """R(t) = R_j Exp(s phi_j), phi_j = Log(R_j^T R_{j+1}); w = R_j phi_j ds/dt, dw = R_j phi_j d2s/dt2."""
-    Rs = [rotation(o) for o in p.orientations or []]
+    sch = p.schedule()
+    Rs = sch.rotations or []
     phis = [_log3(Rs[j].T @ Rs[j + 1]) for j in range(len(Rs) - 1)]
-    times = np.asarray(p.times, dtype=np.float64)
-    j, s, ds, dds = _segments(times, t)
+    j, s, ds, dds = _segments(sch.times, sch.local(t))
     R = np.empty((len(t), 3, 3))
     w = np.empty((len(t), 3))
     dw = np.empty((len(t), 3))

@@ -201,7 +201,10 @@ def _where(spec: CartesianSpec, t: float) -> str:
     p = spec.path
     here = f"t = {t:.6g} s"
     if isinstance(p, WaypointsPath):
-        times = np.asarray(p.times)
+        sch = p.schedule()
+        times = sch.arrive
+        t_run, t = t, float(sch.local(np.array([t]))[0])
+        here = f"t = {t_run:.6g} s"
         hit = np.flatnonzero(np.isclose(times, t, rtol=0, atol=1e-9))
         if hit.size:
             return f"waypoint {int(hit[0])} ({here})"
@@ -427,13 +430,20 @@ def auto_knot_every(scenario: Any) -> list[int]:
     return out
 
 
-def breakpoints(spec: CartesianSpec) -> list[float]:
-    """Times (s) where the path's motion is not smooth (its jerk jumps): a waypoint, a line's end, a circle's ramp
-    end. A knot there keeps the quintic Hermite exact across them (with 40 ms knots a spline through waypoints at
-    0.3 s steps left the flange ~1e-7 m off between knots; with knots on the waypoints 4e-10)."""
+def breakpoints(spec: CartesianSpec, until: float = float("inf")) -> list[float]:
+    """Times (s, up to ``until``) where the path's motion is not smooth (its jerk jumps): a waypoint (an arrival
+    or the end of a dwell, in every play), a line's end, a circle's ramp end. A knot there keeps the quintic
+    Hermite exact across them (with 40 ms knots a spline through waypoints at 0.3 s steps left the flange ~1e-7 m
+    off between knots; with knots on the waypoints 4e-10)."""
     p = spec.path
     if isinstance(p, WaypointsPath):
-        return [float(x) for x in p.times]
+        sch = p.schedule()
+        out: list[float] = []
+        play = 0
+        while play < sch.plays and (play == 0 or (np.isfinite(until) and play * sch.period <= until)):
+            out += [play * sch.period + float(x) for x in sch.times if play * sch.period + x <= until]
+            play += 1
+        return out
     if isinstance(p, LinePath):
         return [0.0, float(p.duration)]
     if isinstance(p, CirclePath) and p.ramp > 0.0:
@@ -452,7 +462,7 @@ def knot_times(scenario: Any, every: int | None = None) -> np.ndarray:
     K = int(np.ceil((len(t) - 1) / every)) + 1
     idx = np.arange(max(K, 2)) * every
     dt = float(t[1] - t[0])
-    extra = [int(round(b / dt)) for b in breakpoints(scenario.trajectory) if 0.0 <= b / dt <= idx[-1]]
+    extra = [int(round(b / dt)) for b in breakpoints(scenario.trajectory, idx[-1] * dt) if 0.0 <= b / dt <= idx[-1]]
     return np.unique(np.concatenate([idx, np.asarray(extra, dtype=np.int64)])) * dt
 
 

@@ -156,16 +156,7 @@ class WaypointsSpec(StrictModel):
                 for x in (self.velocity_limit, self.acceleration_limit, self.jerk_limit)]
 
     def _rest_to_rest_durations(self, P: np.ndarray, n: int) -> np.ndarray:
-        v, a, j = self._limits(n)
-        D = np.abs(np.diff(P, axis=0))  # (K-1, n)
-        T = np.zeros(D.shape[0])
-        if v is not None:
-            T = np.maximum(T, (PEAK_VEL * D / v).max(axis=1))
-        if a is not None:
-            T = np.maximum(T, np.sqrt(PEAK_ACC * D / a).max(axis=1))
-        if j is not None:
-            T = np.maximum(T, np.cbrt(PEAK_JERK * D / j).max(axis=1))
-        return T
+        return rest_to_rest_durations(np.abs(np.diff(P, axis=0)), *self._limits(n))
 
     def _needed_stretch(self, seg: ppoly.Segments, n: int) -> float:
         """The common time stretch that brings the sampled peaks within the limits (velocity ~ 1/f, acceleration
@@ -185,6 +176,27 @@ class WaypointsSpec(StrictModel):
 
     def period(self, n: int) -> float | None:
         return self.segments(n).duration if (self.loop or self.repeat > 1) else None
+
+
+def rest_to_rest_durations(D: np.ndarray, v: np.ndarray | None, a: np.ndarray | None,
+                           j: np.ndarray | None) -> np.ndarray:
+    """The least duration of each rest-to-rest minimum-jerk move that keeps every coordinate within its limits:
+    D (moves, coordinates) the distances moved, v, a, j (coordinates,) or None the limits; max over coordinates of
+    15/8 D/v, sqrt(10/sqrt(3) D/a), cbrt(60 D/j). Shared by joint waypoints (a coordinate per joint) and Cartesian
+    waypoints (the straight segment's length, and the rotation angle, tasks/cartesian.py)."""
+    T = np.zeros(D.shape[0])
+    if v is not None:
+        T = np.maximum(T, (PEAK_VEL * D / v).max(axis=1))
+    if a is not None:
+        T = np.maximum(T, np.sqrt(PEAK_ACC * D / a).max(axis=1))
+    if j is not None:
+        T = np.maximum(T, np.cbrt(PEAK_JERK * D / j).max(axis=1))
+    return T
+
+
+def arrivals(moves: np.ndarray, dwell: np.ndarray) -> np.ndarray:
+    """Arrival times from the move durations and the dwells before each move (public: Cartesian waypoints)."""
+    return _arrivals(moves, dwell)
 
 
 def _arrivals(moves: np.ndarray, dwell: np.ndarray) -> np.ndarray:
