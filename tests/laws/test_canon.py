@@ -89,6 +89,9 @@ def test_slotine_li_numpy_form_at_random_states():
                                    np.linalg.norm(blk, axis=1) / np.linalg.norm(theta[: 10 * N].reshape(N, 10),
                                                                                axis=1), rtol=1e-12)
         np.testing.assert_allclose(out.signals["m_hat"], a[: 10 * N: 10], rtol=1e-14)
+        logged = np.hstack([np.column_stack([out.signals[f"a_{k}"] for k in reg.PARAMETER_NAMES]).reshape(-1),
+                            out.signals["a_armature"], out.signals["a_damping"]])
+        np.testing.assert_array_equal(logged, step.state.a)  # the full estimate, in the regressor's column order
 
 
 def test_slotine_li_starts_from_the_model_and_knows_the_truth():
@@ -236,3 +239,35 @@ def test_slotine_li_logs_what_the_estimation_metrics_read(tmp_path):
     assert np.all(np.isfinite(out["slotine_li"]["param_err"])) and np.all(out["slotine_li"]["rms_y_err"] > 0)
     np.testing.assert_allclose(out["slotine_li"]["param_err"], 0.2, atol=0.01)  # 0.2 s: barely moved from 20 %
     assert np.all(np.isnan(out["tdc"]["param_err"])) and np.all(np.isnan(out["tdc"]["rms_y_err"]))
+
+
+def test_slotine_li_logs_the_full_estimate(tmp_path):
+    """The full a_hat (T, P) from the log (theta_hat) and the controller attributes theta_true / theta_initial /
+    theta_names: the logged per-link param_err recomputed from them, the first row the initial estimate (the run
+    starts on the reference at rest: s = 0, nothing moves), the truth the law's own."""
+    import h5py
+
+    from tvblf_cli.laws.builtin.slotine_li import theta_hat
+    from tvblf_cli.logs import read_log
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.sim.driver import run
+    from tests.conftest import ROOT
+
+    path = tmp_path / "sl.yaml"
+    path.write_text(f"extends: {ROOT / 'configs' / 'article.yaml'}\nname: sl\nduration: 0.2\n"
+                    "controller: {kind: slotine_li, model_error: {mass_scale: 0.8}}\n")
+    log_path = run(load_scenario(path), tmp_path / "out").path
+    log = read_log(log_path)
+    with h5py.File(log_path) as f:
+        attrs = dict(f["controller"].attrs)
+    th = theta_hat(log)
+    names = str(attrs["theta_names"]).split(", ")
+    truth, initial = np.asarray(attrs["theta_true"]), np.asarray(attrs["theta_initial"])
+    assert th.shape == (log.time.size, 12 * N) and len(names) == truth.size == initial.size == 12 * N
+    assert names[0] == "link1.m" and names[-1] == "joint7.damping"
+    np.testing.assert_array_equal(th[0], initial)
+    np.testing.assert_array_equal(truth, Stepper.of("slotine_li").law.params["theta"])
+    blk, ref = (th[:, : 10 * N] - truth[: 10 * N]).reshape(-1, N, 10), truth[: 10 * N].reshape(N, 10)
+    np.testing.assert_allclose(np.linalg.norm(blk, axis=2) / np.linalg.norm(ref, axis=1), log["controller/param_err"],
+                               rtol=1e-12)
+    assert np.abs(th[-1] - th[0]).max() > 0  # it did move

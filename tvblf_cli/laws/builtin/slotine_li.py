@@ -83,7 +83,17 @@ class SlotineLiConfig(StrictModel):
 
 
 PARAMS = SlotineLiConfig
-SIGNALS = {"s": "rad/s", "m_hat": "kg", "param_err": "1", "y_err": "N m"}
+_UNITS = {"m": "kg", "mcx": "kg m", "mcy": "kg m", "mcz": "kg m", "Ixx": "kg m^2", "Ixy": "kg m^2",
+          "Iyy": "kg m^2", "Ixz": "kg m^2", "Iyz": "kg m^2", "Izz": "kg m^2"}
+SIGNALS = {"s": "rad/s", "m_hat": "kg", "param_err": "1", "y_err": "N m",
+           **{f"a_{k}": _UNITS[k] for k in reg.PARAMETER_NAMES},
+           "a_armature": "kg m^2", "a_damping": "N m s/rad"}
+"""The full estimate a_hat is logged as 12 per-joint signals: ``a_<kind>`` column i = link i's parameter of that
+kind (the link of joint i; NaN beyond the number of links), ``a_armature`` and ``a_damping`` column i = joint i's;
+:func:`theta_hat` reassembles the (T, P) matrix in the regressor's column order, and the log's ``controller``
+attributes ``theta_true`` (the plant's parameters, when known), ``theta_initial`` (a_0) and ``theta_names`` name and
+value the columns."""
+_A_ROW = 4  # aux row of a_m; the 9 other link kinds, then armature and damping, follow
 
 
 def _gains(params: SlotineLiConfig, n_links: int, n: int) -> np.ndarray:
@@ -122,6 +132,25 @@ def prepare(params: SlotineLiConfig, n: int, arm: Any, model: Any) -> dict[str, 
     return {"P": np.vstack([joint_array(params.lam, n), joint_array(params.kd, n)]),
             "G": _gains(params, n_links, n), "a0": a0, "theta": true_parameters(arm), "lo": lo, "hi": hi,
             "C": np.array([n_links, params.sigma, ROBUST[params.robust]], dtype=np.float64)}
+
+
+def describe(arm: Any, model: Any) -> dict[str, object]:
+    """The estimate's columns: their names, the initial estimate a_0 and the plant's parameters (theta_true)."""
+    # the names as one comma-separated string: the door accepts an array of strings, but h5py cannot store numpy's
+    # unicode arrays (noticed, left to the door's owner)
+    return {"theta_names": ", ".join(reg.column_names(model.model)), "theta_initial": kit.parameters(model),
+            "theta_true": true_parameters(arm)}
+
+
+def theta_hat(log: Any) -> np.ndarray:
+    """The full estimate a_hat (T, P) from a slotine_li log's ``controller/a_*`` signals, in the regressor's column
+    order (the log's ``controller`` group attribute ``theta_names``). The links are the columns of ``a_m`` that
+    are not NaN (link i in column i)."""
+    links = [np.asarray(log[f"controller/a_{k}"]) for k in reg.PARAMETER_NAMES]
+    T = links[0].shape[0]
+    L = int(np.sum(~np.isnan(links[0][0]))) if T else links[0].shape[1]
+    per_link = np.stack(links, axis=2)[:, :L, :].reshape(T, L * reg.N_LINK)
+    return np.hstack([per_link, np.asarray(log["controller/a_armature"]), np.asarray(log["controller/a_damping"])])
 
 
 def init(n: int, model: Any) -> dict[str, np.ndarray]:
@@ -176,9 +205,15 @@ def compute(P, G, a0, theta, lo, hi, C, a, Y, r, dt, q, dq, qd, dqd, ddqd, model
                 den += theta[c] ** 2
             aux[1, i] = a[b]
             aux[2, i] = np.sqrt(num / den) if den > 0.0 else np.nan
+            for c in range(reg.N_LINK):
+                aux[_A_ROW + c, i] = a[b + c]
         else:
             aux[1, i] = np.nan
             aux[2, i] = np.nan
+            for c in range(reg.N_LINK):
+                aux[_A_ROW + c, i] = np.nan
+        aux[_A_ROW + reg.N_LINK, i] = a[reg.N_LINK * links + i]
+        aux[_A_ROW + reg.N_LINK + 1, i] = a[reg.N_LINK * links + n + i]
 
 
 @njit(cache=True, inline="always")
