@@ -203,3 +203,35 @@ def test_refuses_passive_forces_it_cannot_represent(arm) -> None:  # type: ignor
             kit.parameters(cm.python)
     finally:
         cm.model.jnt_stiffness[:] = saved
+
+
+def test_identifiable_combinations_along_the_study_reference(tmp_path_factory):  # type: ignore[no-untyped-def]
+    """The rank of the regressor stacked along the adaptive study's reference (sin t on every joint of the iiwa14)
+    is the rank of Pinocchio's regressor stacked at the same states (its joint-frame columns plus the armature and
+    damping columns: a second source; an invertible frame change per link keeps the rank), and the same as at
+    random states (the reference excites every combination any motion can). Link 1's mass is not identifiable by
+    hand: joint 1's axis is vertical through link 1's origin, so a mass there neither moves nor feels gravity."""
+    robot, file, cm = _arm(tmp_path_factory, "iiwa14")
+    pm, pdata = build_pinocchio(robot, file)
+    vi = pinocchio_indices(pm, file)
+    n, P = file.n, reg.n_parameters(cm.model)
+    ours, theirs = [], []
+    for t in np.linspace(0.0, 20.0, 121):
+        q, dq = np.full(n, np.sin(t)), np.full(n, np.cos(t))
+        ours.append(_Y(cm, q, dq, dq, -q))
+        v, a = np.zeros(pm.nv), np.zeros(pm.nv)
+        v[vi], a[vi] = dq, -q
+        Yp = pin.computeJointTorqueRegressor(pm, pdata, pinocchio_configuration(pm, file, q), v, a)[vi]
+        theirs.append(np.hstack([Yp, np.diag(-q), np.diag(dq)]))
+    rank, row, null = reg.identifiable(np.vstack(ours))
+    rank_p, _, _ = reg.identifiable(np.vstack(theirs))
+    assert rank == rank_p and 0 < rank < P and row.shape == (rank, P) and null.shape == (P - rank, P)
+    rng = np.random.default_rng(5)
+    random = []
+    for _ in range(121):
+        q, dq = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n)
+        random.append(_Y(cm, q, dq, dq, rng.uniform(-3, 3, n)))
+    assert reg.identifiable(np.vstack(random))[0] == rank
+    e = np.zeros(P)
+    e[0] = 1.0  # column 0: the first link's mass
+    assert np.linalg.norm(row @ e) < 1e-9  # link 1's mass lies in the null space

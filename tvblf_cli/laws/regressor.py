@@ -347,3 +347,18 @@ def _dot6(work, at, s0, s1, s2, s3, s4, s5):  # type: ignore[no-untyped-def]
     """S . (column at ``at`` of the link's wrenches, rows N_LINK apart)."""
     return (s0 * work[at] + s1 * work[at + N_LINK] + s2 * work[at + 2 * N_LINK] + s3 * work[at + 3 * N_LINK]
             + s4 * work[at + 4 * N_LINK] + s5 * work[at + 5 * N_LINK])
+
+
+IDENTIFIABLE_RTOL = 1e-9
+"""Singular values below this fraction of the largest count as zero in :func:`identifiable` (the regressor's entries
+are exact to ~1e-15 of their scale; the smallest identifiable direction of the iiwa14 along sin t is far above)."""
+
+
+def identifiable(stacked: np.ndarray, rtol: float = IDENTIFIABLE_RTOL) -> tuple[int, np.ndarray, np.ndarray]:
+    """The parameter combinations a motion determines, from the regressor stacked over its samples (K n, P): its
+    rank, an orthonormal basis of its row space (rank, P: the identifiable combinations, the only directions an
+    adaptive law's estimate a_hat can move or converge in) and of its null space (P - rank, P: combinations no
+    torque along the motion depends on). SVD, singular values under ``rtol`` x the largest taken as zero."""
+    _, sv, vt = np.linalg.svd(stacked, full_matrices=True)
+    rank = int(np.sum(sv > rtol * sv[0])) if sv.size else 0
+    return rank, vt[:rank], vt[rank:]
