@@ -78,6 +78,19 @@ def compute_metrics(log: Any, after: float, cutoff_hz: float) -> dict[str, list[
     return out
 
 
+def flange_metrics(path: Path, after: float) -> dict[str, list[float]]:
+    """The flange metrics (metrics.TASK_METRICS, one value each) from the log's task/ group: written after the
+    loop, so not among the rows a sweep run keeps while it streams; read back from the file (two or three (T,)
+    datasets). NaN for a log without the group (written before it existed)."""
+    from tvblf_cli.analysis.metrics import TASK_DATASETS, TASK_METRICS, task_metrics
+
+    try:
+        log = _read_log_retrying(path, datasets=("time",), optional=(*TASK_DATASETS, "task/margin"))
+    except TvblfError:
+        return {name: [math.nan] for name in TASK_METRICS}
+    return {name: [float(v)] for name, v in task_metrics(log, after=after).items()}
+
+
 def _read_status(path: Path) -> tuple[str, str, float]:
     """(status, scenario_yaml, wall_time_s) of a log from its attributes only, or ("", "", nan) if unreadable."""
     import h5py
@@ -96,7 +109,7 @@ def _read_status(path: Path) -> tuple[str, str, float]:
     return dec(status), dec(yml), wall
 
 
-def _read_log_retrying(path: Path, attempts: int = 8) -> Any:
+def _read_log_retrying(path: Path, attempts: int = 8, datasets: Any = None, optional: Any = ()) -> Any:
     """``read_log``, retried for a moment when HDF5 cannot take the file's lock.
 
     In a worker that runs several runs in threads, a child process forked by one thread (``git rev-parse`` for
@@ -110,7 +123,8 @@ def _read_log_retrying(path: Path, attempts: int = 8) -> Any:
     for attempt in range(attempts):
         try:
             # the summary records the status (no stderr line per run); only what the metrics read
-            return read_log(path, datasets=METRIC_DATASETS, warn=False)
+            return read_log(path, datasets=METRIC_DATASETS if datasets is None else datasets, warn=False,
+                            optional=optional)
         except LogFormatError as exc:
             if "unable to lock file" not in str(exc) or attempt == attempts - 1:
                 raise
@@ -166,6 +180,7 @@ def run_task(task: Task) -> dict[str, Any]:
             joints = log.attrs.get("joint_names")
             row["joints"] = json.loads(joints) if isinstance(joints, str) else (list(joints) if joints else None)
             row["metrics"] = compute_metrics(log, task.after, task.cutoff_hz)
+            row["metrics"].update(flange_metrics(path, task.after))
         except TvblfError as exc:
             row.update(status="failed", reason=str(exc))
         except Exception as exc:  # a metric that cannot cope with this log: record it, keep going
