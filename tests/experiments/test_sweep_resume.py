@@ -178,13 +178,19 @@ def test_json_infinities_are_text(tmp_path):
 
 
 def test_the_task_row_has_the_metrics_of_its_log(done):
-    """run_task's metrics are all_metrics of the log over t >= after, per joint, as plain floats."""
+    """run_task's metrics are all_metrics of the log over t >= after, per joint, as plain floats, and the flange
+    metrics of its task/ group (one value each)."""
     from tvblf_cli.logs import read_log
-    from tvblf_cli.analysis.metrics import all_metrics
+    from tvblf_cli.analysis.metrics import TASK_METRICS, all_metrics, task_metrics
 
     _, task, row, _ = done
-    want = all_metrics(read_log(task.log_path), after=task.after, cutoff_hz=task.cutoff_hz)
-    assert set(row["metrics"]) == set(want)
+    log = read_log(task.log_path)
+    want = all_metrics(log, after=task.after, cutoff_hz=task.cutoff_hz)
+    flange = task_metrics(log, after=task.after)
+    assert set(row["metrics"]) == set(want) | set(TASK_METRICS)
+    for name, value in flange.items():
+        got = row["metrics"][name]
+        assert len(got) == 1 and ((np.isnan(value) and (got[0] is None or np.isnan(got[0]))) or got[0] == value), name
     for name, values in want.items():
         got = np.array([np.nan if v is None else v for v in row["metrics"][name]])
         np.testing.assert_array_equal(got, values, err_msg=name)

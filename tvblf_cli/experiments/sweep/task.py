@@ -84,9 +84,11 @@ def flange_metrics(path: Path, after: float) -> dict[str, list[float]]:
     datasets). NaN for a log without the group (written before it existed)."""
     from tvblf_cli.analysis.metrics import TASK_DATASETS, TASK_METRICS, task_metrics
 
+    from tvblf_cli.logs import read_log
+
     try:
-        log = _read_log_retrying(path, datasets=("time",), optional=(*TASK_DATASETS, "task/margin"))
-    except TvblfError:
+        log = read_log(path, datasets=("time",), warn=False, optional=(*TASK_DATASETS, "task/margin"))
+    except TvblfError:  # (the log was just read for the other metrics: its lock, if any, is gone)
         return {name: [math.nan] for name in TASK_METRICS}
     return {name: [float(v)] for name, v in task_metrics(log, after=after).items()}
 
@@ -109,7 +111,7 @@ def _read_status(path: Path) -> tuple[str, str, float]:
     return dec(status), dec(yml), wall
 
 
-def _read_log_retrying(path: Path, attempts: int = 8, datasets: Any = None, optional: Any = ()) -> Any:
+def _read_log_retrying(path: Path, attempts: int = 8) -> Any:
     """``read_log``, retried for a moment when HDF5 cannot take the file's lock.
 
     In a worker that runs several runs in threads, a child process forked by one thread (``git rev-parse`` for
@@ -123,8 +125,7 @@ def _read_log_retrying(path: Path, attempts: int = 8, datasets: Any = None, opti
     for attempt in range(attempts):
         try:
             # the summary records the status (no stderr line per run); only what the metrics read
-            return read_log(path, datasets=METRIC_DATASETS if datasets is None else datasets, warn=False,
-                            optional=optional)
+            return read_log(path, datasets=METRIC_DATASETS, warn=False)
         except LogFormatError as exc:
             if "unable to lock file" not in str(exc) or attempt == attempts - 1:
                 raise
