@@ -80,7 +80,7 @@ def clean_logs(tmp_path_factory):
     mp = _pytest.MonkeyPatch()
     base = tmp_path_factory.mktemp("clean")
     logs = {}
-    for form, law in (("python", WRITER_PY), ("numba", WRITER_NB)):
+    for form, law in (("python", WRITER_PY),):
         path = write_case(base / form, law, name=form, params={"step": -1, "which": 0, "joint": 0, "value": 0.0},
                           **NOISY)
         from tvblf_cli.cli import main
@@ -95,7 +95,7 @@ def clean_logs(tmp_path_factory):
     return logs
 
 
-@pytest.mark.parametrize("form", ["python", "numba"])
+@pytest.mark.parametrize("form", ["python"])
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(which=st.integers(0, len(INPUTS) - 1), joint=st.integers(0, 6), step=st.integers(0, STEPS - 1),
        value=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.just(-5.0)))
@@ -125,6 +125,47 @@ def test_a_law_writing_into_its_inputs_cannot_change_the_log(form, which, joint,
     for name, values in clean.items():
         assert len(got[name]) == rows, name
         np.testing.assert_array_equal(got[name], values[:rows], err_msg=name)
+
+
+WRITE_NB = """
+from numba import njit
+
+@njit
+def control(t, {args}, tau):
+    for i in range(q.shape[0]):
+        tau[i] = 400.0 * (qd[i] - q[i]) + 40.0 * (dqd[i] - dq[i])
+    {write}
+"""
+
+
+WRITES = ("{name}[0] = 1.0", "{name}[:] = -5.0", "{name} += 1.0", "{name}.fill(0.0)")
+
+
+@pytest.mark.parametrize("name, write", [(nm, WRITES[i % len(WRITES)]) for i, nm in enumerate(INPUTS)],
+                         ids=list(INPUTS))
+def test_a_compiled_law_cannot_write_into_its_inputs(name, write, tmp_path, monkeypatch, capsys):
+    """A compiled law gets its inputs as read-only arrays (no copy per step): a write into one is refused when
+    numba compiles the law, one line naming the argument and the line, exit 2, nothing written."""
+    stmt = write.format(name=name)
+    if name in ("k_a", "dk_a", "ddk_a", "k_b", "dk_b", "ddk_b") and stmt.startswith(name + " +="):
+        stmt = f"{name}[0] += 1.0"  # an env row is a view of env: rebinding it would not be a write
+    law = WRITE_NB.format(args=", ".join(INPUTS), write=stmt)
+    out = tmp_path / "out"
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", write_case(tmp_path, law), "--out", out, "--quiet")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert f"control writes into its input '{name}' (line 8: {stmt})" in lines[0], lines[0]
+    assert "a compiled law's inputs are read-only" in lines[0], lines[0]
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_a_compiled_law_writing_through_another_name_is_refused_too(tmp_path, monkeypatch, capsys):
+    """The write goes through a tuple of the inputs (the source shows no input by name): numba still refuses it."""
+    law = WRITER_NB
+    code, _, err = cli_in_process(monkeypatch, capsys, "run", write_case(tmp_path, law, params={
+        "step": 3, "which": 3, "joint": 0, "value": -5.0}), "--out", tmp_path / "out", "--quiet")
+    assert code == 2 and "control writes into one of its inputs (numba: " in err, err
+    assert "a compiled law's inputs are read-only" in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_a_law_that_takes_env_is_told_which_row_it_wrote(tmp_path, monkeypatch, capsys):

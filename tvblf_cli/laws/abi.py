@@ -48,6 +48,23 @@ def int_ptr(typingctx, addr):  # type: ignore[no-untyped-def]
 
 
 @intrinsic
+def readonly(typingctx, arr):  # type: ignore[no-untyped-def]
+    """The same array typed read-only: what a compiled law receives as its inputs (q, qd, env, ...). A write into
+    one then fails when numba compiles the law (one line, exit 2, before the run) and costs nothing per step, where
+    copying the inputs for every update and comparing them after it cost ~0.15 us (issue 28, docs/laws.md)."""
+    if not isinstance(arr, types.Array):
+        return None
+    result = arr.copy(readonly=True)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        from numba.core.imputils import impl_ret_borrowed
+
+        return impl_ret_borrowed(context, builder, result, args[0])  # one data model: the same struct
+
+    return result(arr), codegen
+
+
+@intrinsic
 def call_law(typingctx, fn, ctx):  # type: ignore[no-untyped-def]
     """``int64 fn(int64 ctx)``: the law's entry, by address (a run-time value, so the caller stays cacheable)."""
     sig = types.int64(types.int64, types.int64)

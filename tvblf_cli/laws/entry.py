@@ -17,6 +17,7 @@ import inspect
 import os
 import re
 import sys
+import textwrap
 import traceback
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -273,6 +274,7 @@ def generate(source: LawSource, names: list[str], n: int, n_aux: int, signal_nam
         "from collections import namedtuple",
         "from numba import carray, cfunc, types",
         "from tvblf_cli.laws.abi import Model, int_ptr as _iptr, store_tau as _store_tau, check_none as _check_none",
+        "from tvblf_cli.laws.abi import readonly as _ro",
         "from tvblf_cli.engine.mjc import float_ptr as _fptr",
         "from tvblf_cli.laws.source import by_key, has_key",
         "# numba's cache index of a law names the entry modules its types came from, and imports them when it is read;",
@@ -293,11 +295,13 @@ def generate(source: LawSource, names: list[str], n: int, n_aux: int, signal_nam
                "n_hat": 12}
     need = set(names)
     need.add("tau")
+    # The inputs are the loop's own rows, typed read-only (abi.readonly): a law cannot write into what is logged.
     for name in ("q", "dq", "ddq", "qd", "dqd", "ddqd", "lower", "upper", "tau", "n_hat"):
         if name in need:
-            lines.append(f"    {name} = carray(_fptr(_c[{slot_of[name]}]), ({n},))")
+            view = f"carray(_fptr(_c[{slot_of[name]}]), ({n},))"
+            lines.append(f"    {name} = {view if name in ('tau', 'n_hat') else f'_ro({view})'}")
     if need & {"env", *ENV_ROWS}:
-        lines.append(f"    env = carray(_fptr(_c[8]), (6, {n}))")
+        lines.append(f"    env = _ro(carray(_fptr(_c[8]), (6, {n})))")
         for i, row in enumerate(ENV_ROWS):
             if row in need:
                 lines.append(f"    {row} = env[{i}]")
@@ -356,6 +360,62 @@ def _import_entry(text: str) -> Any:
     return module
 
 
+INPUT_NAMES = ("q", "dq", "ddq", "qd", "dqd", "ddqd", "lower", "upper", "env", *ENV_ROWS)
+"""The arguments a law reads and must not write (tau, n_hat and signals are its outputs)."""
+
+
+def _about_readonly(exc: BaseException) -> bool:
+    """Whether numba refused the law for writing into a read-only input. numba says "readonly array" in most
+    cases; an in-place operator on one (``q += 1``) fails inside numba itself with an AttributeError."""
+    text = str(exc)
+    return "readonly array" in text or (isinstance(exc, AttributeError) and "'args'" in text)
+
+
+def input_write(source: LawSource, names: list[str]) -> str | None:
+    """The first write into an input in ``control``'s source, as "'qd' (line 6: qd[:] = -5)": a subscript
+    assignment, an augmented assignment (in place, for an array), ``.fill``/``.sort``/``np.copyto`` or ``out=``.
+    None when the source shows none (a write through another name)."""
+    import ast
+
+    fn = getattr(source.control, "py_func", source.control)
+    try:
+        lines, first = inspect.getsourcelines(fn)
+        tree = ast.parse(textwrap.dedent("".join(lines)))
+    except (OSError, TypeError, SyntaxError):
+        return None
+    inputs = set(INPUT_NAMES) & set(names)
+
+    def base(node: ast.AST) -> str | None:
+        while isinstance(node, (ast.Subscript, ast.Attribute)) and not (
+                isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.attr in ("T",)):
+            node = node.value
+        return node.id if isinstance(node, ast.Name) and node.id in inputs else None
+
+    found: list[tuple[int, str]] = []
+    for node in ast.walk(tree):
+        targets: list[ast.AST] = []
+        if isinstance(node, ast.Assign):
+            targets = [t for t in node.targets if isinstance(t, ast.Subscript)]
+        elif isinstance(node, ast.AugAssign):
+            targets = [node.target]
+        elif isinstance(node, ast.Call):
+            f = node.func
+            if isinstance(f, ast.Attribute) and f.attr in ("fill", "sort", "put", "itemset"):
+                targets = [f.value]
+            elif isinstance(f, ast.Attribute) and f.attr == "copyto" and node.args:
+                targets = [node.args[0]]
+            targets += [k.value for k in node.keywords if k.arg == "out"]
+        for target in targets:
+            name = base(target)
+            if name is not None:
+                found.append((getattr(node, "lineno", 1), name))
+    if not found:
+        return None
+    line, name = min(found)
+    text = lines[line - 1].strip() if line - 1 < len(lines) else ""
+    return f"'{name}' (line {first + line - 1}: {text})"
+
+
 _TUPLE_VARS = {"Params": "params", "State": "state", "Signals": "signals"}
 _BY_KEY = re.compile(r"getitem\((Params|State|Signals)\(.*?\), (?:Literal\[str\]\((\w+)\)|unicode_type)\)")
 
@@ -412,6 +472,13 @@ def bind_compiled(source: LawSource, names: list[str], buf: LawBuffers, n: int, 
     except LawError:
         raise
     except Exception as exc:  # noqa: BLE001 (numba's errors are pages long: one line of them)
+        wrote = input_write(source, names) if _about_readonly(exc) else None
+        if wrote is not None:
+            raise LawError(f"{source.label}: control writes into its input {wrote}; a compiled law's inputs are "
+                           f"read-only: change a copy (x = {wrote.split(chr(39))[1]}.copy())") from None
+        if _about_readonly(exc):
+            raise LawError(f"{source.label}: control writes into one of its inputs (numba: {_numba_reason(exc)}); "
+                           "a compiled law's inputs are read-only: change a copy (x = qd.copy())") from None
         raise LawError(f"{source.label}: numba cannot compile control: {_numba_reason(exc)}") from None
     address = int(module.entry.address)
 

@@ -289,12 +289,19 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
     aux = np.zeros((len(c.aux_names), n))
     W = loop
     scal = np.zeros(2)  # t and dt of the law's update, written by the loop
-    # The law reads its own copies of its inputs (rows from W_LAW on, refreshed at every update): nothing it does to
-    # them reaches the log or the next update (loop._law_inputs).
-    law = [work[W.W_LAW + i] for i in range(8)]
+    # Nothing a law does to its inputs reaches the log or the next update. A plain-Python law reads its own copies
+    # (rows from W_LAW on, refreshed at every update and compared after it: loop._law_inputs); a compiled law reads
+    # the loop's rows through read-only views (laws/abi.py readonly: a write does not compile), at no cost per step.
+    copy_inputs = not c.compiled
+    if copy_inputs:
+        law = [work[W.W_LAW + i] for i in range(8)]
+        law_env = work[W.W_LAW_ENV:W.W_LAW_ENV + 6]
+    else:
+        law = [work[r] for r in W.W_LAW_SOURCES]
+        law_env = env
     bound = c.bind(LawBuffers(
         scal=scal, q=law[0], dq=law[1], ddq=law[2], qd=law[3], dqd=law[4], ddqd=law[5],
-        env=work[W.W_LAW_ENV:W.W_LAW_ENV + 6], lower=law[6], upper=law[7],
+        env=law_env, lower=law[6], upper=law[7],
         tau=work[W.W_TAU_CMD], n_hat=work[W.W_NHAT], aux=aux if len(c.aux_names) else np.zeros((1, n))))
     if stop is not None:
         stop.watch(work[W.W_FLAGS])
@@ -318,7 +325,7 @@ def simulate(plant: Plant, writer: LogWriter, progress: Callable[[int, int], Non
             fn, m._address, d._address, d.qpos[:n], d.qvel[:n], d.qacc[:n], d.ctrl, warnings, warn_idx, warn0,
             k, k1, plant.dt, plant.ctrl_every, plant.log_every,
             plant.ref_kind, plant.ref_P, plant.env_kind, plant.env_P,
-            bound.address, bound.ctx_address, scal,
+            bound.address, bound.ctx_address, copy_inputs, scal,
             plant.tau_limit, plant.w_bar, plant.q_low, plant.q_high,
             work, env, aux, area.flat, area.offsets, area.spans, writer.staged, dist, fb_row, fb_bias,
         )

@@ -109,21 +109,21 @@ def _put(flat, offsets, block, row, n, values):  # type: ignore[no-untyped-def]
         flat[base + i] = values[i]
 
 
-# Why copies: a law that writes into an input (qd[:] = 0) would otherwise change what the loop logs as the
-# reference, envelope and measurement, and what the next update receives (issue 28). Copying ~14 n doubles per
-# control update and comparing them after the call costs a few ns next to a ~3 us MuJoCo step (docs/performance.md).
+# Why copies: a plain-Python law that writes into an input (qd[:] = 0) would otherwise change what the loop logs as
+# the reference, envelope and measurement, and what the next update receives (issue 28). Copying 14 n doubles per
+# control update and comparing them after the call costs ~0.15 us (measured, docs/performance.md): nothing next to a
+# Python call (~10 us), 3-5 % of a compiled step, which is why compiled laws get read-only views instead. Scalar
+# indexing of the 2-D buffers: a row view (work[r]) made per update costs a reference count raised and lowered.
 @njit(cache=True, inline="always")
 def _law_inputs(work, env, n):  # type: ignore[no-untyped-def]
     """Copy this update's inputs into the law's rows."""
     for r in range(8):
-        src = work[W_LAW_SOURCES[r]]
-        dst = work[W_LAW + r]
+        src = W_LAW_SOURCES[r]
         for i in range(n):
-            dst[i] = src[i]
+            work[W_LAW + r, i] = work[src, i]
     for r in range(6):
-        dst = work[W_LAW_ENV + r]
         for i in range(n):
-            dst[i] = env[r, i]
+            work[W_LAW_ENV + r, i] = env[r, i]
 
 
 @njit(cache=True, inline="always")
@@ -135,15 +135,13 @@ def _same(a, b):  # type: ignore[no-untyped-def]
 def _law_wrote(work, env, n):  # type: ignore[no-untyped-def]
     """Whether the law changed any of its input rows (compared with the loop's own, which it cannot reach)."""
     for r in range(8):
-        src = work[W_LAW_SOURCES[r]]
-        dst = work[W_LAW + r]
+        src = W_LAW_SOURCES[r]
         for i in range(n):
-            if not _same(dst[i], src[i]):
+            if not _same(work[W_LAW + r, i], work[src, i]):
                 return True
     for r in range(6):
-        dst = work[W_LAW_ENV + r]
         for i in range(n):
-            if not _same(dst[i], env[r, i]):
+            if not _same(work[W_LAW_ENV + r, i], env[r, i]):
                 return True
     return False
 
@@ -153,7 +151,7 @@ def _law_wrote(work, env, n):  # type: ignore[no-untyped-def]
 def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
               k0, k1, dt, ctrl_every, log_every,
               ref_kind, ref_P, env_kind, env_P,
-              law_fn, law_ctx, scal,
+              law_fn, law_ctx, copy_inputs, scal,
               tau_limit, w_bar, q_low, q_high,
               work, env, aux, flat, offsets, spans, row0, dist, fb_row, fb_bias):  # type: ignore[no-untyped-def]
     """Advance physics steps k0..k1-1. Returns (status, next step, log rows written in this chunk).
@@ -163,6 +161,10 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
 
     On a non-zero status the step that failed is the last one logged (its row holds the state before the step).
     ``dist`` is the tuple built by ``simulate.disturbance_args`` (packed disturbances and mjData views).
+
+    ``copy_inputs`` (a plain-Python law): the law reads its own copies of its inputs (rows from W_LAW on), refreshed
+    before and compared after every call. A compiled law reads the loop's rows directly, typed read-only
+    (laws/abi.py ``readonly``: a write cannot compile), so it costs no copy.
 
     Implicit feedback (``fb_row`` >= 0, simulation.feedback: implicit): the law's aux row ``fb_row`` holds
     g = d(tau)/d(dq) per joint. The loop sends ctrl = tau - g dq (dq the true velocity at the update) and writes g
@@ -240,13 +242,14 @@ def run_chunk(fn, mp, dp, qpos, qvel, qacc, ctrl, warnings, warn_idx, warn0,
                     ddqm[i] = acc_last[i]
             scal[0] = t
             scal[1] = dt_law
-            _law_inputs(work, env, n)
-            law_status = abi.call_law(law_fn, law_ctx)  # reads its copies, writes tau_cmd, nhat, aux (laws/abi.py)
+            if copy_inputs:
+                _law_inputs(work, env, n)
+            law_status = abi.call_law(law_fn, law_ctx)  # reads its inputs, writes tau_cmd, nhat, aux (laws/abi.py)
             if law_status != abi.OK:
                 if law_status == abi.STOPPED:  # a Python law interrupted by a signal inside control
                     return INTERRUPTED, k, row - row0
                 return (LAW_RAISED if law_status == abi.RAISED else LAW_BAD_RETURN), k, row - row0
-            if _law_wrote(work, env, n):
+            if copy_inputs and _law_wrote(work, env, n):
                 return LAW_WROTE_INPUT, k, row - row0
             for i in range(n):
                 v = tau_cmd[i]
