@@ -88,8 +88,8 @@ def test_reduced_run_keeps_every_extreme_and_the_whole_record_statistics(log2s, 
     assert run.full.interval == pytest.approx(0.001)
 
 
-# cartesian: the reducer keeps the per-joint series only, so a reduced run's flange figure says it has no task/ data
-# (docs/figures.md; not done, i25b's note)
+# cartesian: its path panels draw every n-th point of the kept rows (a different subset from the full log's), so
+# their limits are compared apart, below
 @pytest.mark.parametrize("name", sorted(n for n in FIGURES if n != "cartesian"))
 def test_a_figure_of_the_reduced_run_says_and_scales_as_the_full_one(log2s, monkeypatch, name):
     from matplotlib.text import Text
@@ -177,3 +177,31 @@ def test_learning_curves_of_a_reduced_run_are_those_of_every_row(tmp_path, monke
     assert texts(red_fig) == texts(full_fig)
     for a, b in zip(red_fig.axes, full_fig.axes):
         np.testing.assert_allclose(a.get_ylim(), b.get_ylim(), rtol=1e-12)
+
+
+def test_the_cartesian_figure_of_a_reduced_run_draws_the_path(log2s, monkeypatch):
+    """The reduced run carries the task/ group at its kept rows and at each bucket's extremes of the errors and the
+    path's coordinates: the figure prints the same peak errors as the full one, its error panels scale alike, and
+    each plane's path spans what the full one does (the path panels subsample differently: 2 % of the span)."""
+    from matplotlib.text import Text
+
+    full_fig = FIGURES["cartesian"](load_runs([log2s]), Style())
+    runs = [reduced_run(log2s, buckets=4)]  # 500 rows a bucket: room to leave rows out (the joint series keep ~280)
+    assert runs[0].full is not None and runs[0].full.kept < 2000
+    with h5py.File(log2s) as f:
+        for name in ("task/flange_pos", "task/position_error"):
+            whole = f[name][()]
+            got = runs[0][name]
+            assert got.shape[0] == runs[0].time.shape[0] < whole.shape[0]
+            assert np.nanmax(got, axis=0).tolist() == np.nanmax(whole, axis=0).tolist()  # the extremes are kept
+            assert np.nanmin(got, axis=0).tolist() == np.nanmin(whole, axis=0).tolist()
+    red_fig = FIGURES["cartesian"](runs, Style())
+    texts = lambda fig: sorted(t.get_text() for t in fig.findobj(Text) if t.get_text())  # noqa: E731
+    assert texts(red_fig) == texts(full_fig) and not any("no task/" in t for t in texts(red_fig))
+    planes, errors = red_fig.axes[:3], red_fig.axes[3:5]
+    for a, b in zip(errors, full_fig.axes[3:5]):
+        np.testing.assert_allclose(a.get_ylim(), b.get_ylim(), rtol=1e-12)
+    for a, b in zip(planes, full_fig.axes[:3]):
+        for lim_a, lim_b in ((a.dataLim.intervalx, b.dataLim.intervalx), (a.dataLim.intervaly, b.dataLim.intervaly)):
+            span = lim_b[1] - lim_b[0]
+            assert abs(lim_a[0] - lim_b[0]) <= 0.02 * span and abs(lim_a[1] - lim_b[1]) <= 0.02 * span

@@ -44,7 +44,7 @@ def plot_cartesian(runs: list[RunData], style: Style) -> "Figure":
         ax = fig.add_subplot(1, 1, 1)
         ax.set_axis_off()
         _note(ax, "no task/ datasets for " + ", ".join(r.name for r in runs) + " (a log written before tvblf "
-              "logged the flange's pose, or one long enough to be drawn reduced, which keeps per-joint series only)")
+              "logged the flange's pose)")
         return fig
     gs = fig.add_gridspec(3, 3, height_ratios=[1.5, 1.0, 1.0])
     plane_axes = [fig.add_subplot(gs[0, c]) for c in range(3)]

@@ -33,6 +33,8 @@ the drawing holds at least one of these."""
 SLAB_ROWS = 65536
 RMS_SERIES = ("e1", "de1", "dde1")
 TAIL_SERIES = ("state/ddq", "dde1", "estimate/n_true", "estimate/n_hat")
+TASK_REDUCED = ("task/flange_pos", "task/flange_pos_d", "task/position_error", "task/orientation_error")
+"""figures.cartesian's datasets (its TASK_SIGNALS), kept at the reduced rows and at their own per-bucket extremes."""
 
 
 @dataclass
@@ -283,6 +285,11 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
         keepers = {name: [_TailKeeper(k, slab) for _ in range(n)] for name in TAIL_SERIES}
         kept_rows: list[np.ndarray] = []
         kept: dict[str, list[np.ndarray]] = {name: [] for name in raw}
+        # the flange's task/ group (figures.cartesian): its rows are read in the same slabs; the rows of each
+        # bucket's extremes of its errors and of the path's coordinates join the kept rows
+        task = {name: np.empty((slab, *fh[name].shape[1:])) for name in TASK_REDUCED
+                if name in fh and fh[name].shape[0] == fh["state/q"].shape[0]}
+        kept_task: dict[str, list[np.ndarray]] = {name: [] for name in task}
         time_buf = np.empty(slab)
         for a in range(0, total, slab):
             b = min(total, a + slab)
@@ -309,12 +316,19 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
             if last_window is not None:  # the learning figure's N_hat-against-N panel: every row of that window
                 t = time_buf[:m]
                 rows = np.concatenate([rows, a + np.flatnonzero((t >= last_window[0]) & (t < last_window[1]))])
+            if task:
+                for name in task:
+                    fh[name].read_direct(task[name], np.s_[row0 + a:row0 + b], np.s_[0:m])
+                rows = np.concatenate([rows, a + _bucket_extremes(task, m, a, size)])
             rows = np.unique(rows[rows >= 0]) - a
             kept_rows.append(rows + a)
             for name in raw:
                 kept[name].append(raw[name][rows])
+            for name in task:
+                kept_task[name].append(task[name][rows])
     idx = np.concatenate(kept_rows)
-    reduced = RunLog(log.path, log.attrs, {"time": time_all[idx], **{k: np.concatenate(v) for k, v in kept.items()}},
+    reduced = RunLog(log.path, log.attrs, {"time": time_all[idx], **{k: np.concatenate(v) for k, v in kept.items()},
+                                           **{k: np.concatenate(v) for k, v in kept_task.items()}},
                      log.dataset_attrs)
     data = run_data(reduced)
     data.after = after
@@ -328,6 +342,24 @@ def reduced_run(path: str | Path, tail_rows: int | None = None, buckets: int = B
     data.full = FullRecord(rms=rms, tails={name: [kp.tails() for kp in keepers[name]] for name in TAIL_SERIES},
                            fit=fit, rows=total, interval=interval, kept=len(idx), learning=curve)
     return data
+
+
+def _bucket_extremes(task: dict[str, np.ndarray], m: int, a: int, size: int) -> np.ndarray:
+    """Rows (within the slab starting at row a) of each bucket's minimum and maximum of every task/ column
+    (NaN left out): the errors' peaks the cartesian figure prints, and the path's extent in each plane."""
+    out = []
+    for name, buf in task.items():
+        x = buf[:m].reshape(m, -1)
+        for b0 in range(0, m, size):  # a slab holds whole buckets
+            seg = x[b0:b0 + size]
+            finite = np.isfinite(seg)
+            if not finite.any():
+                continue
+            lo = np.where(finite, seg, np.inf).argmin(axis=0)
+            hi = np.where(finite, seg, -np.inf).argmax(axis=0)
+            out.append(b0 + lo)
+            out.append(b0 + hi)
+    return np.concatenate(out) if out else np.zeros(0, np.int64)
 
 
 def _learning_windows(attrs: dict, time: np.ndarray) -> tuple[float, int, tuple[float, float] | None]:
