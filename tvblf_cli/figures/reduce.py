@@ -348,7 +348,7 @@ def _bucket_extremes(task: dict[str, np.ndarray], m: int, a: int, size: int) -> 
     """Rows (within the slab starting at row a) of each bucket's minimum and maximum of every task/ column
     (NaN left out): the errors' peaks the cartesian figure prints, and the path's extent in each plane."""
     out = []
-    for name, buf in task.items():
+    for buf in task.values():
         x = buf[:m].reshape(m, -1)
         for b0 in range(0, m, size):  # a slab holds whole buckets
             seg = x[b0:b0 + size]
