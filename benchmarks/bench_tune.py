@@ -121,12 +121,22 @@ def inprocess_once(tune_file: Path, reps: int, out: Path) -> dict:
 
 
 def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
-    """``lag`` 2: the pipelined schedule of new studies; 1: the batch barrier of tunes before it (run.py)."""
+    """``lag`` 2: the pipelined schedule of new studies; 1: the batch barrier of tunes before it (run.py).
+
+    On a LocalCluster of 2 workers made as ``--jobs 2`` makes it (``dask_client``), each warmed by one run first
+    (as the ceiling's processes are), the tune given its address: ``warm_trials_per_s`` is the trials over
+    ``run_tune``'s whole wall time (opening the study, asking, planning, the runs, telling, the tables; the tail of
+    the last runs included, as the ceiling includes its slower process's). ``steady_trials_per_s`` is the earlier
+    figure, trials told per second after the first batch's end (it favours lag 2, whose second batch is partly done
+    by then)."""
+    from distributed import get_task_stream, wait
+
+    from tvblf_cli.experiments.sweep.execute import dask_client
+    from tvblf_cli.experiments.sweep.task import run_task
     from tvblf_cli.experiments.tune import TuneProgress, load_tune_file, run_tune
     from tvblf_cli.experiments.tune import study as study_module
 
     study_module.LAG = lag  # read when the study is created (open_study)
-
     spec = load_tune_file(tune_file)
     stamps: list[float] = []
 
@@ -135,13 +145,54 @@ def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
             stamps.append(time.perf_counter())
 
     load = os.getloadavg()[0]
-    t0 = time.perf_counter()
-    res = run_tune(spec, out, jobs=2, progress=Clock(), figures=False)
-    t1 = time.perf_counter()
-    first = spec.batch - 1  # the end of the first batch: the workers are warm from there
+    with dask_client(2) as client:
+        workers = list(client.scheduler_info()["workers"])
+        warm = _tasks(spec, len(workers), out / "warm")
+        wait([client.submit(run_task, t, workers=[w], pure=False) for t, w in zip(warm, workers)])
+        cpu0 = _cpu_s()
+        with get_task_stream(client) as stream:
+            t0 = time.perf_counter()
+            res = run_tune(spec, out, scheduler=client.scheduler.address, progress=Clock(), figures=False)
+            t1 = time.perf_counter()
+        client_cpu = _cpu_s() - cpu0
+        idle = _idle_share(stream.data, workers)
+    first = spec.batch - 1
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
-    return {"what": f"tune-lag{lag}", "trials": len(res.summaries), "end_to_end_s": t1 - t0,
-            "steady_trials_per_s": steady, "load": load}
+    n = len(res.summaries)
+    return {"what": f"tune-lag{lag}", "trials": n, "end_to_end_s": t1 - t0,
+            "warm_trials_per_s": n / (t1 - t0), "steady_trials_per_s": steady, "idle_share": idle,
+            "client_cpu_s_per_trial": client_cpu / n, "load": load}
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process (the tune's client, and the LocalCluster's scheduler and nannies)."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _idle_share(records: list, workers: list) -> float:
+    """The share of the span from the first task's start to the last one's end during which a worker had no task
+    computing (Dask's task stream: where each task's compute began and ended on which worker). The barrier shows
+    here whatever the machine's load does to the runs themselves."""
+    spans: dict[str, list[tuple[float, float]]] = {w: [] for w in workers}
+    for rec in records:
+        for ss in rec.get("startstops", ()):
+            if ss["action"] == "compute":
+                spans.setdefault(rec["worker"], []).append((ss["start"], ss["stop"]))
+    every = [x for v in spans.values() for x in v]
+    if not every:
+        return float("nan")
+    lo, hi = min(a for a, _ in every), max(b for _, b in every)
+    busy = 0.0
+    for v in spans.values():
+        end = lo
+        for a, b in sorted(v):
+            a, b = max(a, end), max(b, end)
+            busy += b - a
+            end = b
+    return 1.0 - busy / (len(spans) * (hi - lo))
 
 
 def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
@@ -178,13 +229,15 @@ def main() -> None:
             for what in (order if rep % 2 == 0 else order[::-1]):
                 out = tmp_path / f"{what}-r{rep}"
                 if what == "ceiling":
-                    r = ceiling_once(tune_file, args.trials - 8, out)
+                    r = ceiling_once(tune_file, args.trials, out)
                     print(f"repeat {rep} ceiling (2 plain processes): {r['steady_runs_per_s']:.3f} runs/s, "
                           f"load {r['load']:.1f}", flush=True)
                 elif what.startswith("tune"):
                     r = tune_once(tune_file, out, int(what.removeprefix("tune-lag")))
-                    print(f"repeat {rep} {what} --jobs 2: {r['steady_trials_per_s']:.3f} trials/s after the first "
-                          f"batch ({r['end_to_end_s']:.1f} s end to end), load {r['load']:.1f}", flush=True)
+                    print(f"repeat {rep} {what} --jobs 2: {r['warm_trials_per_s']:.3f} trials/s on warm workers "
+                          f"({r['trials']} in {r['end_to_end_s']:.1f} s; {r['steady_trials_per_s']:.3f} after the "
+                          f"first batch); workers idle {100 * r['idle_share']:.1f} % of the span; client "
+                          f"{r['client_cpu_s_per_trial']:.3f} CPU s per trial; load {r['load']:.1f}", flush=True)
                 else:
                     r = inprocess_once(tune_file, 8, out)
                     print(f"repeat {rep} in one process: trial median {r['trial_s_median']:.3f} s, run alone "
@@ -196,9 +249,13 @@ def main() -> None:
     ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
     print(f"medians: trial / run alone {ratio:.3f} (limit 1.3)")
     for lag in lags:
-        tune = statistics.median(r["steady_trials_per_s"] for r in results if r["what"] == f"tune-lag{lag}")
+        mine = [r for r in results if r["what"] == f"tune-lag{lag}"]
+        tune = statistics.median(r["warm_trials_per_s"] for r in mine)
+        idle = statistics.median(r["idle_share"] for r in mine)
+        cpu = statistics.median(r["client_cpu_s_per_trial"] for r in mine)
         print(f"  tune --jobs 2, lag {lag}: {tune:.3f} trials/s = {100 * tune / ceil:.1f} % of the 2-process "
-              f"ceiling {ceil:.3f} runs/s (limit 90 %)")
+              f"ceiling {ceil:.3f} runs/s (limit 90 %); workers idle {100 * idle:.1f} %; client {cpu:.3f} CPU s "
+              f"per trial")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 
