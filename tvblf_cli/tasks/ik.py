@@ -391,12 +391,19 @@ def default_posture(scenario: Any, arm: Any) -> np.ndarray:
     return np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
 
 
-def control_instants(scenario: Any) -> np.ndarray:
-    """t_k = k * control period, k = 0 .. until the last one is at or after the run's end."""
+def instant_count(scenario: Any) -> tuple[int, float]:
+    """(K, control period): t_k = k * period, k = 0 .. K - 1, the last at or after the run's end. Without the
+    array: an hour at 1 kHz is 29 MB a copy, and the conversion needs only its length and spacing."""
     sim = scenario.simulation
     period = sim.timestep * sim.control_every
     K = int(np.ceil(scenario.duration / period - 1e-9)) + 1
-    return np.arange(max(K, 2)) * period
+    return max(K, 2), float(period)
+
+
+def control_instants(scenario: Any) -> np.ndarray:
+    """t_k = k * control period, k = 0 .. until the last one is at or after the run's end."""
+    K, period = instant_count(scenario)
+    return np.arange(K) * period
 
 
 KNOT_SPACING = 0.04
@@ -421,8 +428,8 @@ def auto_knot_every(scenario: Any) -> list[int]:
     every = getattr(scenario.trajectory, "knot_every", 1)
     if every is not None:
         return [int(every)]
-    t = control_instants(scenario)
-    e = max(1, int(round(KNOT_SPACING / float(t[1] - t[0]))))
+    _, period = instant_count(scenario)
+    e = max(1, int(round(KNOT_SPACING / period)))
     out = [e]
     while e > 1:
         e = max(1, e // 2)
@@ -455,13 +462,12 @@ def knot_times(scenario: Any, every: int | None = None) -> np.ndarray:
     """Where the IK is solved and the joint reference has its knots: every control instant, or every ``every``-th
     one (default: the first of :func:`auto_knot_every`) plus the control instants nearest the path's
     :func:`breakpoints`; the last knot at or after the run's end."""
-    t = control_instants(scenario)
+    count, dt = instant_count(scenario)
     every = auto_knot_every(scenario)[0] if every is None else int(every)
     if every <= 1:
-        return t
-    K = int(np.ceil((len(t) - 1) / every)) + 1
+        return control_instants(scenario)
+    K = int(np.ceil((count - 1) / every)) + 1
     idx = np.arange(max(K, 2)) * every
-    dt = float(t[1] - t[0])
     extra = [int(round(b / dt)) for b in breakpoints(scenario.trajectory, idx[-1] * dt) if 0.0 <= b / dt <= idx[-1]]
     return np.unique(np.concatenate([idx, np.asarray(extra, dtype=np.int64)])) * dt
 
@@ -477,11 +483,11 @@ def check_at_instants(spec: CartesianSpec, scenario: Any, arm: Any, P: np.ndarra
 
     model, _ = build_mujoco(scenario.robot, arm=arm)
     fk = FlangeKinematics(model, arm.n)
-    t_all = control_instants(scenario)
+    count, period = instant_count(scenario)
     P = P.copy()
     worst_pos = worst_rot = 0.0
-    for a in range(0, len(t_all), CHECK_BLOCK):
-        t = t_all[a:a + CHECK_BLOCK]
+    for a in range(0, count, CHECK_BLOCK):
+        t = np.arange(a, min(count, a + CHECK_BLOCK)) * period
         q = ppoly.sample(P, t)[0]
         pos, quat = fk(q)
         path = sample_path(spec, t, R_posture, arm.n)
@@ -500,10 +506,10 @@ def resolve(scenario: Any, arm: Any, where: str = "trajectory") -> IKResult | No
     spec = scenario.trajectory
     if not isinstance(spec, CartesianSpec):
         return None
-    instants = control_instants(scenario)
+    count, period = instant_count(scenario)
     posture = default_posture(scenario, arm)
     key = hashlib.sha256(json.dumps([spec.model_dump(mode="json"), arm.sha256, list(arm.joints), arm.ref,
-                                     instants[1] - instants[0], len(instants), posture.tolist(),
+                                     period, count, posture.tolist(),
                                      scenario.robot.model_dump(mode="json")]).encode()).hexdigest()
     if spec._ik is not None and spec._ik[1] == key:
         return spec._ik[0]  # type: ignore[no-any-return]
