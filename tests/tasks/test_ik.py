@@ -287,3 +287,39 @@ def test_validate_prints_the_conversion(tmp_path, run_cli):
     # and the line's end at 300 ms, a breakpoint
     assert "# inverse kinematics: 10 knots (0.04 s apart) in" in res.stdout
     assert "at every control instant" in res.stdout
+
+
+def test_range_push_keeps_a_joint_inside_where_least_velocity_leaves_it(tmp_path):
+    """An iiwa14 line towards the base, position only, least joint velocity (posture_gain 0): without the range push
+    joint 4 would leave its range (refused, naming it, the time and the distance); with it (the default gain) the
+    null space holds it inside, the reference is still on the path at every control instant, and its derivatives
+    are exact (the push is C2 and its slope enters ddq)."""
+    fk = None
+    probe = _load(tmp_path, {"kind": "cartesian", "posture": IIWA, "path": {
+        "kind": "line", "start": [0.6, 0.0, 0.55], "end": [0.6, 0.0, 0.56], "duration": 0.5}}, model="iiwa14",
+        duration=0.5, name="probe")
+    fk = ik._Flange(probe.scenario.robot, probe.arm)
+    start = fk.pose(np.array(IIWA))[0].tolist()
+    traj = {"kind": "cartesian", "posture": IIWA, "orientation": "free", "posture_gain": 0.0,
+            "path": {"kind": "line", "start": start, "end": [0.3, 0.0, 0.5], "duration": 1.0}}
+    with pytest.raises(ScenarioError, match=r"joint joint4 would leave its range \[-2.094, 2.094\] at t = .* below"):
+        _load(tmp_path, {**traj, "range_gain": 0.0}, model="iiwa14", duration=1.2, name="off")
+    loaded = _load(tmp_path, traj, model="iiwa14", duration=1.2, name="on")
+    q, dq, ddq = _check_consistent(loaded, orient=False)
+    lo, hi = loaded.arm.ranges[:, 0], loaded.arm.ranges[:, 1]
+    assert np.min(np.minimum(q - lo, hi - q)) > 0.01
+    band = 0.1 * (hi[3] - lo[3])
+    assert q[:, 3].min() < lo[3] + band  # it did enter the band, where the push works
+
+
+def test_range_push_is_c2_and_its_slope_is_its_derivative():
+    lo, hi = np.array([-1.0, -np.inf]), np.array([1.0, np.inf])
+    width = np.array([0.2, np.inf])
+    qs = np.linspace(-1.1, 1.1, 2201)
+    push = np.array([ik.range_push(np.array([x, x]), lo, hi, width, 5.0)[0] for x in qs])
+    slope = np.array([ik.range_push(np.array([x, x]), lo, hi, width, 5.0)[1] for x in qs])
+    assert np.all(push[:, 1] == 0) and np.all(slope[:, 1] == 0)  # no range: no push
+    assert np.all(push[(qs > -0.8) & (qs < 0.8), 0] == 0)  # the middle of the range is free
+    assert np.all(push[qs > 0.8, 0] < 0) and np.all(push[qs < -0.8, 0] > 0)  # always inwards
+    h = qs[1] - qs[0]
+    np.testing.assert_allclose(np.gradient(push[:, 0], h)[1:-1], slope[1:-1, 0], atol=5.0 * 3 * h)

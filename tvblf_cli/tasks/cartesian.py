@@ -261,6 +261,12 @@ class CartesianSpec(StrictModel):
     posture_gain: float = Field(
         default=1.0, ge=0, description="Rate (1/s) at which the null-space motion pulls the joints towards the "
         "posture (redundant arms; 0: least joint velocity only)")
+    range_gain: float = Field(
+        default=5.0, ge=0, description="Rate (1/s) of the null-space push away from a joint's range edge, within "
+        "range_margin of it (redundant arms; 0: off). A reference that still leaves a range is refused")
+    range_margin: float = Field(
+        default=0.1, gt=0, lt=0.5, description="Width of the band at each end of a joint's range, as a fraction of "
+        "the range, where range_gain pushes the joint back (joints without a range: none)")
     knot_every: Optional[Annotated[int, Field(ge=1, le=1000)]] = Field(
         default=None, description="Solve the IK (and put a knot of the joint reference) at every n-th control "
         "instant: the quintic Hermite between knots, with exact q, dq and ddq at them, is within O(h^6) of the "

@@ -170,19 +170,35 @@ def _rates(J, pinv, xdot, posture_pull):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _acceleration(J, Jd, pinv, xdot, xddot, pull, gain, dq):  # type: ignore[no-untyped-def]
-    """d(dq_d)/dt of dq_d = J^+ xdot + N pull (N = I - J^+ J, pull = gain (q_posture - q)), exactly: the
-    derivative of the pseudo-inverse at constant rank (Golub and Pereyra 1973),
-    dJ^+ = -J^+ Jd J^+ + J^+ J^+T Jd^T (I - J J^+) + N Jd^T J^+T J^+, dN = -(dJ^+ J + J^+ Jd), d(pull)/dt =
-    -gain dq. Its row-space part is J^+ (xddot - Jd dq), the only one with J ddq = xddot - Jd dq; the null-space
-    part is exact too, so knots tens of milliseconds apart carry the acceleration of the motion (a difference of
-    neighbouring knots' velocities did not: O(h^2), and across a stop it left the joints creeping after it)."""
+def _acceleration(J, Jd, pinv, xdot, xddot, pull, dpull):  # type: ignore[no-untyped-def]
+    """d(dq_d)/dt of dq_d = J^+ xdot + N pull (N = I - J^+ J, pull(q) the null-space task, dpull its time
+    derivative along dq), exactly: the derivative of the pseudo-inverse at constant rank (Golub and Pereyra 1973),
+    dJ^+ = -J^+ Jd J^+ + J^+ J^+T Jd^T (I - J J^+) + N Jd^T J^+T J^+, dN = -(dJ^+ J + J^+ Jd). Its row-space
+    part is J^+ (xddot - Jd dq), the only one with J ddq = xddot - Jd dq; the null-space part is exact too, so
+    knots tens of milliseconds apart carry the acceleration of the motion (a difference of neighbouring knots'
+    velocities did not: O(h^2), and across a stop it left the joints creeping after it)."""
     m, n = J.shape
     N = np.eye(n) - pinv @ J
     P = np.eye(m) - J @ pinv
     dpinv = -pinv @ Jd @ pinv + pinv @ pinv.T @ Jd.T @ P + N @ Jd.T @ pinv.T @ pinv
     dN = -(dpinv @ J + pinv @ Jd)
-    return dpinv @ xdot + pinv @ xddot + dN @ pull - gain * (N @ dq)
+    return dpinv @ xdot + pinv @ xddot + dN @ pull + N @ dpull
+
+
+def range_push(q: np.ndarray, lo: np.ndarray, hi: np.ndarray, width: np.ndarray,
+               gain: float) -> tuple[np.ndarray, np.ndarray]:
+    """The null-space push away from the range edges and its slope d/dq (diagonal): within ``width`` of an edge,
+    -gain width s^3 (upper) or +gain width s^3 (lower), s the depth into the band over its width (C2 at the band's
+    inner edge, so the reference's acceleration stays continuous); 0 elsewhere and for joints without a range."""
+    has = np.isfinite(width)
+    w = np.where(has, width, 0.0)
+    safe_w = np.where(has, width, 1.0)  # (inf - inf is NaN: joints without a range get finite stand-ins, masked)
+    s_hi = np.where(has, (q - (np.where(has, hi, 0.0) - w)) / safe_w, 0.0)
+    s_lo = np.where(has, ((np.where(has, lo, 0.0) + w) - q) / safe_w, 0.0)
+    s_hi, s_lo = np.maximum(s_hi, 0.0), np.maximum(s_lo, 0.0)
+    push = gain * w * (s_lo ** 3 - s_hi ** 3)
+    slope = -3.0 * gain * (s_lo ** 2 + s_hi ** 2)
+    return push, slope
 
 
 def structural_rank(flange: _Flange, rows: slice, posture: np.ndarray) -> int:
@@ -306,6 +322,8 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
     K = len(times)
     Q, DQ, DDQ = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
     k_post = spec.posture_gain
+    lo, hi = arm.ranges[:, 0], arm.ranges[:, 1]
+    band = np.where(np.isfinite(lo) & np.isfinite(hi), spec.range_margin * (hi - lo), np.inf)
     max_pos = max_rot = 0.0
     min_sv = np.inf
     XDOT = np.ascontiguousarray(np.hstack([path.dx, path.w]) if orient else path.dx)
@@ -347,11 +365,12 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
                                 "direction: move the path away from the workspace boundary or change the posture")
         min_sv = min(min_sv, sv)
         Jt = np.ascontiguousarray(J[rows])
-        pull = k_post * (posture - q)
+        push, slope = range_push(q, lo, hi, band, spec.range_gain)
+        pull = k_post * (posture - q) + push
         dq, _ = _rates(Jt, pinv, XDOT[k], pull)
         Jd = np.ascontiguousarray(flange.jacobian_dot(q, dq)[rows])
         Q[k], DQ[k] = q, dq
-        DDQ[k] = _acceleration(Jt, Jd, pinv, XDOT[k], XDDOT[k], pull, k_post, dq)
+        DDQ[k] = _acceleration(Jt, Jd, pinv, XDOT[k], XDDOT[k], pull, (slope - k_post) * dq)
         max_pos = max(max_pos, float(np.linalg.norm(e[:3])))
         if orient:
             max_rot = max(max_rot, float(np.linalg.norm(e[3:])))
