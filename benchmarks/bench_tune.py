@@ -155,12 +155,13 @@ def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
             res = run_tune(spec, out, scheduler=client.scheduler.address, progress=Clock(), figures=False)
             t1 = time.perf_counter()
         client_cpu = _cpu_s() - cpu0
-        idle = _idle_share(stream.data, workers)
+        idle, task_s = _idle_share(stream.data, workers)
     first = spec.batch - 1
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
     n = len(res.summaries)
     return {"what": f"tune-lag{lag}", "trials": n, "end_to_end_s": t1 - t0,
             "warm_trials_per_s": n / (t1 - t0), "steady_trials_per_s": steady, "idle_share": idle,
+            "task_compute_s_mean": task_s,
             "client_cpu_s_per_trial": client_cpu / n, "load": load}
 
 
@@ -172,10 +173,11 @@ def _cpu_s() -> float:
     return ru.ru_utime + ru.ru_stime
 
 
-def _idle_share(records: list, workers: list) -> float:
+def _idle_share(records: list, workers: list) -> tuple[float, float]:
     """The share of the span from the first task's start to the last one's end during which a worker had no task
     computing (Dask's task stream: where each task's compute began and ended on which worker). The barrier shows
-    here whatever the machine's load does to the runs themselves."""
+    here whatever the machine's load does to the runs themselves. Also the mean compute time of a task: what the
+    load did to the runs."""
     spans: dict[str, list[tuple[float, float]]] = {w: [] for w in workers}
     for rec in records:
         for ss in rec.get("startstops", ()):
@@ -183,7 +185,7 @@ def _idle_share(records: list, workers: list) -> float:
                 spans.setdefault(rec["worker"], []).append((ss["start"], ss["stop"]))
     every = [x for v in spans.values() for x in v]
     if not every:
-        return float("nan")
+        return float("nan"), float("nan")
     lo, hi = min(a for a, _ in every), max(b for _, b in every)
     busy = 0.0
     for v in spans.values():
@@ -192,7 +194,7 @@ def _idle_share(records: list, workers: list) -> float:
             a, b = max(a, end), max(b, end)
             busy += b - a
             end = b
-    return 1.0 - busy / (len(spans) * (hi - lo))
+    return 1.0 - busy / (len(spans) * (hi - lo)), sum(b - a for a, b in every) / len(every)
 
 
 def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
@@ -236,7 +238,8 @@ def main() -> None:
                     r = tune_once(tune_file, out, int(what.removeprefix("tune-lag")))
                     print(f"repeat {rep} {what} --jobs 2: {r['warm_trials_per_s']:.3f} trials/s on warm workers "
                           f"({r['trials']} in {r['end_to_end_s']:.1f} s; {r['steady_trials_per_s']:.3f} after the "
-                          f"first batch); workers idle {100 * r['idle_share']:.1f} % of the span; client "
+                          f"first batch); workers idle {100 * r['idle_share']:.1f} % of the span, a run "
+                          f"{r['task_compute_s_mean']:.3f} s on them; client "
                           f"{r['client_cpu_s_per_trial']:.3f} CPU s per trial; load {r['load']:.1f}", flush=True)
                 else:
                     r = inprocess_once(tune_file, 8, out)

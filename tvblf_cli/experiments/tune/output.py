@@ -70,7 +70,9 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def write_tables(rows: list[dict[str, Any]], spec: TuneSpec, out_dir: Path) -> None:
+def write_tables(rows: list[dict[str, Any]], spec: TuneSpec, out_dir: Path, best_yaml: bool = True) -> None:
+    """trials.csv/.json (and pareto.csv), and best.yaml unless ``best_yaml`` is false (a tune in progress skips
+    it while its best trial is unchanged: it loads the scenario twice, the bulk of writing the tables)."""
     best = best_of(rows, spec)
     doc = {
         "format": TRIALS_FORMAT, "tune_file": str(spec.path), "trials_budget": spec.trials,
@@ -104,7 +106,8 @@ def write_tables(rows: list[dict[str, Any]], spec: TuneSpec, out_dir: Path) -> N
         for r in best:
             w.writerow([r["trial"], *[_fmt(r["values"].get(k)) for k in keys], *[_fmt(v) for v in r["objective"]]])
         write_text_atomic(out_dir / "pareto.csv", front.getvalue())
-    write_best(best[0] if best else None, spec, out_dir)
+    if best_yaml:
+        write_best(best[0] if best else None, spec, out_dir)
 
 
 def best_scenario_text(row: dict[str, Any], spec: TuneSpec, condition_index: int = 0) -> str:

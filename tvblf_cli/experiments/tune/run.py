@@ -147,6 +147,7 @@ class _Pipeline:
         self.inflight: dict[int, _InFlight] = {}
         self.by_future: dict[Any, int] = {}
         self.pending = as_completed()
+        self.best: list[int] | None = None  # the best trial(s) when best.yaml was last written
         trials = study.get_trials(deepcopy=False)
         self.asked = len(trials)
         # told in trial order: the told trials are a prefix of the numbers
@@ -248,7 +249,9 @@ class _Pipeline:
                 best = output.best_of(summaries[: number + 1], self.spec)
                 self.progress.update(summaries[number], best[0] if best else None)
             if self.next_tell % self.spec.batch == 0 or self.next_tell >= self.spec.trials:
-                output.write_tables(summaries, self.spec, self.runs_dir.parent)
+                best_now = [r["trial"] for r in output.best_of(summaries, self.spec)]
+                output.write_tables(summaries, self.spec, self.runs_dir.parent, best_yaml=best_now != self.best)
+                self.best = best_now
         return len(told)
 
 
