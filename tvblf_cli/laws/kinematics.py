@@ -24,7 +24,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import carray
+from numba import carray, njit
 from numba.core import types as nbt
 from numba.extending import overload
 
@@ -153,6 +153,16 @@ def _flange_pose(model, q, pos, rot):  # type: ignore[no-untyped-def]
     return None
 
 
+@njit(cache=True, inline="always")
+def _copy_6xn(addr, n, out):  # type: ignore[no-untyped-def]
+    """out (6, n) = the row-major 6 x n float64 block at ``addr`` (the handle's Jacobian or J-dot scratch). Inlined
+    at numba's IR level: the compiled kinematics are the same loops as when each overload wrote them out."""
+    src = carray(mjc.float_ptr(addr), (6, n))
+    for i in range(6):
+        for j in range(n):
+            out[i, j] = src[i, j]
+
+
 @overload(flange_jacobian, jit_options={"cache": True})
 def _flange_jacobian(model, q, out):  # type: ignore[no-untyped-def]
     if _is_handle(model):
@@ -167,10 +177,7 @@ def _flange_jacobian(model, q, out):  # type: ignore[no-untyped-def]
             jac = a[K_JAC]
             mjc.call_md_p_p_i(model.fn[mjc.MJ_JACSITE], model.mp, model.dp, jac, jac + 3 * n * 8,
                               a[K_SITE])
-            src = carray(mjc.float_ptr(jac), (6, n))
-            for i in range(6):
-                for j in range(n):
-                    out[i, j] = src[i, j]
+            _copy_6xn(jac, n, out)
         return impl
     return None
 
@@ -181,10 +188,7 @@ def _flange_jacobian_dot(model, q, dq, out):  # type: ignore[no-untyped-def]
         def impl(model, q, dq, out):  # type: ignore[no-untyped-def]
             n = q.shape[0]
             _jdot_into_scratch(model, q, dq)
-            src = carray(mjc.float_ptr(model.addrs[K_JDOT]), (6, n))
-            for i in range(6):
-                for j in range(n):
-                    out[i, j] = src[i, j]
+            _copy_6xn(model.addrs[K_JDOT], n, out)
         return impl
     return None
 

@@ -127,14 +127,9 @@ class WaypointsPath(StrictModel):
         if any(x is not None for x in self._limits()[3:]) and self.orientations is None:
             raise ValueError("angular limits need orientations (the flange's rotation between points)")
         if self.times is not None:
-            if len(self.times) != K:
-                raise ValueError(f"times has {len(self.times)} values for {K} points; give one per point")
-            if self.times[0] != 0.0:
-                raise ValueError(f"times[0] is {self.times[0]:g}; the first point is at t = 0")
-            for i in range(1, K):
-                if not self.times[i] > self.times[i - 1]:
-                    raise ValueError(f"times must strictly increase; times[{i}] = {self.times[i]:g} s is not after "
-                                     f"times[{i - 1}] = {self.times[i - 1]:g} s")
+            from tvblf_cli.tasks.waypoints import check_arrival_times
+
+            check_arrival_times(self.times, K)
         if self.orientations is not None:
             if len(self.orientations) != K:
                 raise ValueError(f"orientations has {len(self.orientations)} entries for {K} "

@@ -78,14 +78,7 @@ class WaypointsSpec(StrictModel):
         if self.times is not None:
             if limits:
                 raise ValueError("give times or limits (velocity_limit, acceleration_limit, jerk_limit), not both")
-            if len(self.times) != K:
-                raise ValueError(f"times has {len(self.times)} values for {K} points (one arrival time per point)")
-            if self.times[0] != 0.0:
-                raise ValueError(f"times[0] is {self.times[0]:g}; the first point is at t = 0")
-            for k in range(1, K):
-                if not self.times[k] > self.times[k - 1]:
-                    raise ValueError(f"times must strictly increase; times[{k}] = {self.times[k]:g} s is not after "
-                                     f"times[{k - 1}] = {self.times[k - 1]:g} s")
+            check_arrival_times(self.times, K)
         for name in ("rest", "dwell"):
             value = getattr(self, name)
             if isinstance(value, list) and len(value) != K:
@@ -176,6 +169,19 @@ class WaypointsSpec(StrictModel):
 
     def period(self, n: int) -> float | None:
         return self.segments(n).duration if (self.loop or self.repeat > 1) else None
+
+
+def check_arrival_times(times: list[float], K: int) -> None:
+    """One arrival time per point, the first 0, strictly increasing (ValueError naming the item otherwise); shared
+    by joint and Cartesian waypoints."""
+    if len(times) != K:
+        raise ValueError(f"times has {len(times)} values for {K} points (one arrival time per point)")
+    if times[0] != 0.0:
+        raise ValueError(f"times[0] is {times[0]:g}; the first point is at t = 0")
+    for k in range(1, K):
+        if not times[k] > times[k - 1]:
+            raise ValueError(f"times must strictly increase; times[{k}] = {times[k]:g} s is not after "
+                             f"times[{k - 1}] = {times[k - 1]:g} s")
 
 
 def rest_to_rest_durations(D: np.ndarray, v: np.ndarray | None, a: np.ndarray | None,
