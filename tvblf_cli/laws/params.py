@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 from collections import namedtuple
+from functools import lru_cache
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -189,6 +190,12 @@ def as_tuple(name: str, values: Mapping[str, Any]) -> Any:
         if not key.isidentifier() or key.startswith("_"):
             raise LawError(f"'{key}' cannot be a parameter, state or signal name: use a Python identifier "
                            "not starting with '_'")
-    base = namedtuple(name, list(values))  # type: ignore[misc]
-    cls = type(name, (_ByName, base), {"__slots__": ()})
-    return cls(*values.values())
+    return _tuple_class(name, tuple(values))(*values.values())
+
+
+@lru_cache(maxsize=256)
+def _tuple_class(name: str, fields: tuple[str, ...]) -> Any:
+    """One class per name and field list: ``namedtuple`` builds its class with ``eval``, ~0.15 ms, and every run
+    binds three of them (params, state, signals), which a 1000-step run paid as ~0.5 us per step."""
+    base = namedtuple(name, list(fields))  # type: ignore[misc]
+    return type(name, (_ByName, base), {"__slots__": ()})
