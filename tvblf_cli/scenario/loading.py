@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import copy
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -203,9 +204,25 @@ def _parse_yaml(text: str, where: str) -> Any:
         loader.dispose()
 
 
+_PARSED: dict[tuple[str, str], Any] = {}
+"""Parsed documents by (file name, text). A tune or sweep loads the same scenario and its presets once per run it
+plans; the file is read (and checked) every time, so an edited file is never stale, but the same text is parsed
+once. Kept small: callers get a deep copy, never the cached object."""
+_PARSED_MAX = 64
+
+
+def _parse_cached(text: str, where: str) -> Any:
+    key = (where, text)
+    if key not in _PARSED:
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.clear()
+        _PARSED[key] = _parse_yaml(text, where)
+    return copy.deepcopy(_PARSED[key])
+
+
 def _load_mapping(path: Path) -> tuple[dict[str, Any], str]:
     text = _read_text(path)
-    data = _parse_yaml(text, str(path))
+    data = _parse_cached(text, str(path))
     if data is None:
         raise ScenarioError(f"{path}: empty file, expected a YAML mapping with at least name, duration, controller")
     if not isinstance(data, dict):

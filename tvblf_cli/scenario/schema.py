@@ -193,8 +193,13 @@ class Scenario(StrictModel):
         return int(round(self.duration / self.simulation.timestep))
 
 
+_Dumper: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+"""libyaml's emitter where PyYAML was built with it: the same text as the pure-Python SafeDumper (all shipped
+scenarios compared) at a quarter of the cost, which a tune or sweep pays once per run it plans."""
+
+
 def dump_yaml(scenario: BaseModel) -> str:
-    return yaml.safe_dump(scenario.model_dump(mode="json"), sort_keys=False, allow_unicode=True)
+    return yaml.dump(scenario.model_dump(mode="json"), Dumper=_Dumper, sort_keys=False, allow_unicode=True)
 
 
 def json_schema() -> dict[str, Any]:
