@@ -326,6 +326,10 @@ def _shuffle_deflate(chunk: np.ndarray) -> bytes:
 def _attr_value(value: Any) -> Any:
     if value is None:
         return ""
+    if isinstance(value, np.ndarray) and value.dtype.kind == "U":  # HDF5 has no fixed-width UCS-4: UTF-8 strings
+        import h5py
+
+        return value.astype(h5py.string_dtype())
     if isinstance(value, (dict, list, tuple)) and not (
         isinstance(value, (list, tuple)) and value and all(isinstance(v, (int, float)) for v in value)
     ):
