@@ -52,6 +52,7 @@ class IKResult:
     q: np.ndarray
     dq: np.ndarray
     ddq: np.ndarray
+    """The knots (K, n); emptied (0, n) in the result :func:`resolve` caches, once packed into the reference."""
     seconds: float
     """Wall time of the conversion."""
     max_position_error: float
@@ -563,8 +564,11 @@ def _converted(spec: CartesianSpec, scenario: Any, arm: Any, posture: np.ndarray
         limit = CONSISTENCY if spec.knot_every is None else REQUIRED
         if max(pos, rot) <= limit or every == 1:
             break
+    # the knots' q, dq, ddq live on in P (the cached result keeps their times only: an hour at 40 ms knots is
+    # 15 MB of arrays the run never reads again)
+    gone = np.zeros((0, arm.n))
     result = dataclasses.replace(result, seconds=_time.perf_counter() - started, control_position_error=pos,
-                                 control_orientation_error=rot, tries=tries)
+                                 control_orientation_error=rot, tries=tries, q=gone, dq=gone, ddq=gone)
     if max(pos, rot) > REQUIRED:
         raise ScenarioError(f"{where}.knot_every: with knots every {every} control instants the joint reference "
                             f"leaves the path by {pos:.2g} m / {rot:.2g} rad at a control instant (> {REQUIRED:g}); "

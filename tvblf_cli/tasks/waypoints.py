@@ -175,7 +175,7 @@ def check_arrival_times(times: list[float], K: int) -> None:
     """One arrival time per point, the first 0, strictly increasing (ValueError naming the item otherwise); shared
     by joint and Cartesian waypoints."""
     if len(times) != K:
-        raise ValueError(f"times has {len(times)} values for {K} points (one arrival time per point)")
+        raise ValueError(f"times has {len(times)} values for {K} points; give one per point (its arrival time)")
     if times[0] != 0.0:
         raise ValueError(f"times[0] is {times[0]:g}; the first point is at t = 0")
     for k in range(1, K):
