@@ -34,7 +34,7 @@ def test_derivatives_match_central_differences():
 
 def test_one_row_for_every_joint_and_the_period():
     kind, P = pack(FourierSpec(base_frequency=2.0, a=[[0.1, 0.2]]), 4)
-    assert kind == FOURIER and P.shape == (6, 4)
+    assert kind == FOURIER and P.shape == (8, 4)  # offset, w_f, a (H rows), b (H), 1 / (w_f l) (H)
     assert period(SPEC, 2) == pytest.approx(2 * np.pi / 0.7)
 
 

@@ -70,11 +70,13 @@ class FourierSpec(StrictModel):
         a = self._rows("a", self.a, n)
         b = self._rows("b", self.b, n) if self.b is not None else np.zeros_like(a)
         H = a.shape[1]
-        P = np.zeros((2 + 2 * H, n))
+        P = np.zeros((2 + 3 * H, n))
         P[0] = joint_array(self.offset, n)
         P[1] = self.base_frequency
         P[2:2 + H] = a.T
-        P[2 + H:] = b.T
+        P[2 + H:2 + 2 * H] = b.T
+        # 1 / (w_f l) per harmonic, computed once here as evaluate computed it per call (the same double)
+        P[2 + 2 * H:] = (1.0 / (self.base_frequency * np.arange(1, H + 1, dtype=np.float64)))[:, None]
         return KIND, P
 
     def period(self, n: int) -> float | None:
@@ -87,31 +89,35 @@ def evaluate(P, t, q, dq, ddq, dddq):  # type: ignore[no-untyped-def]
 
     One sine and cosine per call, shared by every joint and harmonic: sin/cos of (l+1) w t follow from those of
     l w t by the angle-addition rule (rounding grows about linearly with l: ~1e-15 for the handful of harmonics
-    an excitation uses), which keeps the cost per step within the sinusoid's (docs/tasks.md, bench)."""
+    an excitation uses). Joint by joint, each joint's sums in registers and stored once (the outputs may alias
+    as far as the compiler knows: summing harmonic by harmonic into them stored every term, 2x the cost), the
+    recurrence repeated per joint (a few multiplications) and 1 / (w l) read from P, not divided per call
+    (docs/tasks.md, bench)."""
     n = q.shape[0]
-    H = (P.shape[0] - 2) // 2
+    H = (P.shape[0] - 2) // 3
     w = P[1, 0]
-    for i in range(n):
-        q[i] = P[0, i]
-        dq[i] = 0.0
-        ddq[i] = 0.0
-        dddq[i] = 0.0
     s1 = np.sin(w * t)
     c1 = np.cos(w * t)
-    sn = s1
-    cs = c1
-    for l in range(H):
-        wl = w * (l + 1)
-        inv = 1.0 / wl
-        wl2 = wl * wl
-        if l > 0:
-            sn, cs = sn * c1 + cs * s1, cs * c1 - sn * s1
-        for i in range(n):
+    for i in range(n):
+        qa = P[0, i]
+        dqa = 0.0
+        ddqa = 0.0
+        dddqa = 0.0
+        sn = s1
+        cs = c1
+        for l in range(H):
+            if l > 0:
+                sn, cs = sn * c1 + cs * s1, cs * c1 - sn * s1
+            wl = w * (l + 1)
             a = P[2 + l, i]
             b = P[2 + H + l, i]
             v = a * cs + b * sn  # this harmonic's velocity; the others are its integral and derivatives
             u = a * sn - b * cs
-            q[i] += u * inv
-            dq[i] += v
-            ddq[i] -= wl * u
-            dddq[i] -= wl2 * v
+            qa += u * P[2 + 2 * H + l, 0]
+            dqa += v
+            ddqa -= wl * u
+            dddqa -= wl * wl * v
+        q[i] = qa
+        dq[i] = dqa
+        ddq[i] = ddqa
+        dddq[i] = dddqa
