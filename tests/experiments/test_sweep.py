@@ -195,7 +195,7 @@ def test_monte_carlo_of_50_payload_masses_equals_the_runs_done_alone(tmp_path, c
     import numpy as np
 
     from tvblf_cli.logs import read_log
-    from tvblf_cli.analysis.metrics import all_metrics
+    from tvblf_cli.analysis.metrics import all_metrics, task_metrics
     from tvblf_cli.scenario import load_scenario
     from tvblf_cli.sim.driver import run
 
@@ -211,7 +211,10 @@ def test_monte_carlo_of_50_payload_masses_equals_the_runs_done_alone(tmp_path, c
     for row in doc["runs"]:
         assert row["overrides"][-1] == f"disturbances.0.mass={sw.value_text(row['values']['disturbances.0.mass'])}"
         alone = run(load_scenario(base, row["overrides"]), tmp_path / "alone")
-        expected = all_metrics(read_log(alone.path), after=0.1, cutoff_hz=10.0)
+        alone_log = read_log(alone.path)
+        expected = all_metrics(alone_log, after=0.1, cutoff_hz=10.0)
+        # and the flange metrics, one value per run, from the log's task/ group (experiments/sweep/task.py)
+        expected.update({k: np.array([v]) for k, v in task_metrics(alone_log, after=0.1).items()})
         assert set(row["metrics"]) == set(expected)
         for name, values in expected.items():
             got = np.array([np.nan if v is None else v for v in row["metrics"][name]])

@@ -399,3 +399,32 @@ def test_a_trial_that_leaves_the_envelope_is_stopped_early_and_pruned(tmp_path, 
 
     log = read_log(tmp_path / "out" / "runs" / "t0000__tight_envelope_nn.h5", warn=False)
     assert log.status == "stopped" and log.time[-1] < 5.0
+
+
+def test_a_trial_whose_ask_was_cut_short_gets_what_the_ask_would_have_drawn(tmp_path, reference, cluster):
+    """The client killed between the journal writes of an ask (seen once in the SIGKILL test above, at random):
+    trials 0 and 1 asked, trial 2 created with only its first parameter stored. The resumed tune draws trial 2's
+    other parameter as the ask would have, and the tune equals the uninterrupted one, each trial told once."""
+    import optuna
+
+    from tvblf_cli.experiments.tune.study import distribution, make_sampler, open_study, quiet_optuna
+
+    spec = tu.load_tune_file(_file(tmp_path, trials=6))
+    out = tmp_path / "out"
+    with quiet_optuna():
+        study = open_study(spec, out, force=False)
+        dists = {d.key: distribution(d) for d in spec.space}
+        for number in range(2):  # the schedule's first asks, as run.py makes them
+            study.sampler = make_sampler(spec, number)
+            study.ask(fixed_distributions=dists)
+        study.sampler = make_sampler(spec, 2)
+        handle = optuna.trial.Trial(study, study._storage.create_new_trial(study._study_id))
+        first = next(iter(dists))
+        handle._suggest(first, dists[first])  # the ask's first parameter written; then the client died
+        del study, handle
+    assert sorted(_journal_trials(out)[2].params) == [first]
+    res = tu.run_tune(spec, out, scheduler=cluster.scheduler_address, figures=False)
+    assert [s["state"] for s in res.summaries] == ["complete"] * 6, [s["reason"] for s in res.summaries]
+    assert [s["params"] for s in res.summaries] == [s["params"] for s in reference.summaries]
+    trials = _journal_trials(out)
+    assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)

@@ -209,7 +209,12 @@ class _Pipeline:
     def _submit(self, trial: Any) -> None:
         from tvblf_cli.experiments.sweep.task import run_task
 
-        plan = plan_trial(self.spec, trial.number, trial.params, self.runs_dir, self.feasible)
+        params = self._finish_ask(trial) if any(k not in trial.params for k in self.dists) else trial.params
+        if params is None:
+            plan = TrialPlan(trial.number, error="the client was stopped while this trial was asked and its stored "
+                                                 "parameters cannot be drawn again: counted as failed")
+        else:
+            plan = plan_trial(self.spec, trial.number, params, self.runs_dir, self.feasible)
         entry = _InFlight(trial, plan)
         for i, task in enumerate(plan.tasks):
             # the lower the trial number, the sooner its runs start: the trial told next is never starved
@@ -219,6 +224,33 @@ class _Pipeline:
             self.by_future[fut] = trial.number
             self.pending.add(fut)
         self.inflight[trial.number] = entry
+
+    def _finish_ask(self, trial: Any) -> dict[str, Any] | None:
+        """The parameters of a trial whose ask was cut short (the client killed between Optuna's journal writes:
+        the trial exists with some parameters stored): the missing ones drawn as that ask would have drawn them.
+
+        Nothing has been told since that ask (tells come after a batch's asks, and the client died inside one), so
+        a sampler seeded for this trial number sees the study as the ask did. The stored parameters are drawn again
+        first, in the ask's order, to bring the sampler's random state to where the ask left it, and each must
+        equal what is stored (else None: the trial is failed with that reason). Samplers that draw all parameters
+        at once (CMA-ES's relative sampling) give them again at the first missing one. Private Optuna calls, the
+        same ones ``Study.ask`` makes (optuna 5.1)."""
+        import optuna
+
+        from tvblf_cli.experiments.tune.study import make_sampler, quiet_optuna
+
+        with quiet_optuna():
+            self.study.sampler = make_sampler(self.spec, trial.number)
+            handle = optuna.trial.Trial(self.study, trial._trial_id)
+            for name, dist in self.dists.items():
+                if name not in trial.params:
+                    handle._suggest(name, dist)
+                elif not handle._is_relative_param(name, dist):
+                    latest = handle._get_latest_trial()
+                    again = self.study.sampler.sample_independent(self.study, latest, name, dist)
+                    if again != trial.params[name]:
+                        return None
+            return dict(handle.params)
 
     def _collect(self) -> None:
         for fut in self.pending.next_batch(block=False) if not self.pending.is_empty() else []:
