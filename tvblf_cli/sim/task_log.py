@@ -60,20 +60,32 @@ def write(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = 
     for name, width, units in names:
         shape = (rows,) if width == 0 else (rows, width)
         out[name] = writer.create_derived(name, shape, units, float32)
-    fk = FlangeKinematics(model, n)
+    fk, fk_d = FlangeKinematics(model, n), FlangeKinematics(model, n)  # one MjData per thread
     if rows == 0:
         return
+    from concurrent.futures import ThreadPoolExecutor
+
     q, q_d = _uncached(f, "state/q"), _uncached(f, "reference/q")
     chunk = int(next(iter(out.values())).chunks[0])
     step = chunk * max(1, BLOCK_ROWS // chunk)
-    for start in range(0, rows, step):
-        stop = min(rows, start + step)
-        pos, quat = fk(q[start:stop])
-        pos_d, quat_d = fk(q_d[start:stop])
-        block = {"task/flange_pos": pos, "task/flange_pos_d": pos_d, "task/flange_quat": quat,
-                 "task/flange_quat_d": quat_d, "task/position_error": np.linalg.norm(pos_d - pos, axis=1),
-                 "task/orientation_error": quat_angle(quat, quat_d)}
-        if margin is not None:
-            block["task/margin"] = margin(f["time"][start:stop], pos, pos_d)
-        for name, values in block.items():
-            writer.write_derived(out[name], start, values)
+    # The desired rows' kinematics on a second thread (the compiled kinematics releases the GIL): this group is
+    # most of what a log_every-1 run pays after its loop (~0.6 us of mj_kinematics per row and side)
+    with ThreadPoolExecutor(1, thread_name_prefix="tvblf-task-fk") as pool:
+        for start in range(0, rows, step):
+            stop = min(rows, start + step)
+            desired = pool.submit(fk_d, q_d[start:stop])
+            pos, quat = fk(q[start:stop])
+            pos_d, quat_d = desired.result()
+            _write_block(writer, out, f, margin, start, stop, pos, quat, pos_d, quat_d)
+
+
+def _write_block(writer: Any, out: dict[str, Any], f: Any, margin: Any, start: int, stop: int, pos: np.ndarray,
+                 quat: np.ndarray, pos_d: np.ndarray, quat_d: np.ndarray) -> None:
+    """Rows ``start:stop`` of every task/ dataset from the two sides' poses."""
+    block = {"task/flange_pos": pos, "task/flange_pos_d": pos_d, "task/flange_quat": quat,
+             "task/flange_quat_d": quat_d, "task/position_error": np.linalg.norm(pos_d - pos, axis=1),
+             "task/orientation_error": quat_angle(quat, quat_d)}
+    if margin is not None:
+        block["task/margin"] = margin(f["time"][start:stop], pos, pos_d)
+    for name, values in block.items():
+        writer.write_derived(out[name], start, values)

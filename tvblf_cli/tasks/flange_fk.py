@@ -43,7 +43,7 @@ def _mat_to_quat(m, out):  # type: ignore[no-untyped-def]
     out[3] = sign * z / norm
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # nogil: the log's task/ group runs the actual and desired rows on two threads
 def flange_rows(fn, mp, dp, qpos_addr, xpos_addr, xmat_addr, Q, pos, quat):  # type: ignore[no-untyped-def]
     """pos[k] (3,), quat[k] (4,) = the flange's pose at joint positions Q[k] (the model's first n qpos)."""
     n = Q.shape[1]
