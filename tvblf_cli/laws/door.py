@@ -146,7 +146,7 @@ def _signals(source: LawSource) -> tuple[tuple[str, ...], tuple[str, ...]]:
         raise LawError(f"{source.label}: SIGNALS must map signal names to units, e.g. {{'e2': 'rad/s'}} (got "
                        f"{_shown(spec)})")
     for name, units in spec.items():
-        if not isinstance(name, str) or not name.isidentifier() or name.startswith("_"):
+        if not params_.valid_name(name):
             raise LawError(f"{source.label}: SIGNALS: {name!r} is not a valid signal name (a Python identifier "
                            "not starting with '_')")
         if not isinstance(units, str):
@@ -184,7 +184,7 @@ def check_static_hooks(source: LawSource, registered: bool) -> None:
     from tvblf_cli.laws.params import per_joint
 
     for key, spec in schema.items():
-        if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+        if not params_.valid_name(key):
             raise LawError(f"{label}: PARAMS: {key!r} is not a valid parameter name (a Python identifier not "
                            "starting with '_')")
         # a default of a plain kind (a mapping too: model_error), a type meaning "required", or per_joint(...)
@@ -196,7 +196,7 @@ def check_static_hooks(source: LawSource, registered: bool) -> None:
 
 
 def _prepared_value(label: str, key: Any, value: Any, n: int, spec: Any) -> Any:
-    if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+    if not params_.valid_name(key):
         raise LawError(f"{label}: prepare() returned the key {key!r}; parameter names are Python identifiers not "
                        "starting with '_'")
     if isinstance(value, (complex, np.complexfloating)) or (isinstance(value, np.ndarray) and value.dtype.kind == "c"):
@@ -209,7 +209,7 @@ def _prepared_value(label: str, key: Any, value: Any, n: int, spec: Any) -> Any:
 
 
 def _state_array(label: str, key: Any, value: Any) -> np.ndarray:
-    if not isinstance(key, str) or not key.isidentifier() or key.startswith("_"):
+    if not params_.valid_name(key):
         raise LawError(f"{label}: init() returned the key {key!r}; state names are Python identifiers not "
                        "starting with '_'")
     bad = isinstance(value, (str, bytes, Mapping, complex)) or value is None

@@ -183,11 +183,17 @@ class ReadableDict(dict):  # type: ignore[type-arg]
             raise AttributeError(f"{key!r} (there is: {', '.join(self) or 'nothing'})") from None
 
 
+def valid_name(key: Any) -> bool:
+    """Whether ``key`` can name a parameter, state array or signal: it becomes a field of a named tuple (and a
+    log dataset), so a Python identifier, and not starting with '_' (named tuples refuse those)."""
+    return isinstance(key, str) and key.isidentifier() and not key.startswith("_")
+
+
 def as_tuple(name: str, values: Mapping[str, Any]) -> Any:
     """A named tuple of ``values`` (field order as given), also readable by key (``params["k1"]``, ``.get``,
     ``.keys()``); an empty mapping gives an empty named tuple."""
     for key in values:
-        if not key.isidentifier() or key.startswith("_"):
+        if not valid_name(key):
             raise LawError(f"'{key}' cannot be a parameter, state or signal name: use a Python identifier "
                            "not starting with '_'")
     return _tuple_class(name, tuple(values))(*values.values())

@@ -43,8 +43,8 @@ def init(n):
 
 
 @njit(cache=True)
-def _solve_spd(A, b, m):  # type: ignore[no-untyped-def]
-    """b <- A^-1 b for a symmetric positive definite m x m A (row-major, overwritten): Cholesky, in place."""
+def _cholesky(A, m):  # type: ignore[no-untyped-def]
+    """A <- L, the lower Cholesky factor of a symmetric positive definite m x m A (row-major, in place)."""
     for j in range(m):
         s = A[j * 6 + j]
         for k in range(j):
@@ -56,16 +56,21 @@ def _solve_spd(A, b, m):  # type: ignore[no-untyped-def]
             for k in range(j):
                 s -= A[i * 6 + k] * A[j * 6 + k]
             A[i * 6 + j] = s / d
+
+
+@njit(cache=True)
+def _cho_solve(L, b, m):  # type: ignore[no-untyped-def]
+    """b <- (L L^T)^-1 b for the factor L of :func:`_cholesky`."""
     for i in range(m):  # L y = b
         s = b[i]
         for k in range(i):
-            s -= A[i * 6 + k] * b[k]
-        b[i] = s / A[i * 6 + i]
+            s -= L[i * 6 + k] * b[k]
+        b[i] = s / L[i * 6 + i]
     for i in range(m - 1, -1, -1):  # L^T x = y
         s = b[i]
         for k in range(i + 1, m):
-            s -= A[k * 6 + i] * b[k]
-        b[i] = s / A[i * 6 + i]
+            s -= L[k * 6 + i] * b[k]
+        b[i] = s / L[i * 6 + i]
 
 
 @njit(cache=True)
@@ -113,7 +118,8 @@ def control(q, dq, qd, dqd, ddqd, params, state, model, tau):
                 s += J[i, j] * J[k, j]
             A[i * 6 + k] = s + (params.damping ** 2 if i == k else 0.0)
         y[i] = acc[i]
-    _solve_spd(A, y, m)
+    _cholesky(A, m)  # factored once: the null-space step below solves with the same matrix
+    _cho_solve(A, y, m)
     # the null-space acceleration: joint PD towards the reference, minus its task-space part
     z = state.tmp
     for j in range(n):
@@ -123,13 +129,7 @@ def control(q, dq, qd, dqd, ddqd, params, state, model, tau):
         for j in range(n):
             s += J[i, j] * z[j]
         acc[i] = s
-    for i in range(m):
-        for k in range(m):
-            s = 0.0
-            for j in range(n):
-                s += J[i, j] * J[k, j]
-            A[i * 6 + k] = s + (params.damping ** 2 if i == k else 0.0)
-    _solve_spd(A, acc, m)
+    _cho_solve(A, acc, m)
     ddq = state.ddq
     for j in range(n):
         s = z[j]
