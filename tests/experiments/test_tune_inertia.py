@@ -98,8 +98,11 @@ def test_every_example_tune_file_is_valid_and_each_built_in_law_has_one():
 
     files = sorted((EXAMPLES / "tune").glob("*.yaml"))
     kinds = {load_scenario(load_tune_file(f, quick=True).conditions[0].path).scenario.controller.kind for f in files}
-    # the built-in laws when the tune came (laws added since carry their own examples)
-    assert kinds >= {"tvblf_nn", "nn", "ppc", "funnel", "pd", "computed_torque", "smc"}
+    # every law the registry ships (a law added later fails here until it has its example)
+    from tvblf_cli.laws import registry
+
+    assert set(registry.kinds()) <= kinds, sorted(set(registry.kinds()) - kinds)
+    assert {f.stem for f in files} >= set(registry.kinds())
     folder = ROOT / "scenarios" / "constrained" / "tuned"
     for prefix, count in (("tune_", 4), ("tune_c3_", 2)):
         study = [load_tune_file(f) for f in sorted(folder.glob(f"{prefix}*.yaml"))
