@@ -12,10 +12,12 @@ Paths:
   s = 10 u^3 - 15 u^4 + 6 u^5 of u = t / duration: velocity and acceleration zero at both ends), then held.
 * ``circle``: centre, radius, plane normal, period; at constant speed from ``phase`` (the angle from the plane's
   first axis, see :func:`plane_axes`), or reaching that speed over ``ramp`` seconds from rest.
-* ``waypoints``: positions with ``times`` (first 0), rest-to-rest straight segments with the quintic time scaling
-  (``motion: rest``, the default), or an interpolating quintic spline through them (``motion: through``; velocity
-  zero at the first and last point); optional ``orientations`` per point (quaternion w, x, y, z or roll-pitch-yaw),
-  interpolated along each rest-to-rest segment on the geodesic (slerp) with the same time scaling.
+* ``waypoints``: positions with ``times`` (first 0) or timed from the flange's limits, rest-to-rest straight
+  segments with the quintic time scaling (``motion: rest``, the default), or the minimum-jerk spline through them
+  (``motion: through``: the complete quintic spline, velocity and acceleration zero where the flange stops -- the
+  first and last point and every point with a dwell --, :func:`through_spline`); optional ``orientations`` per
+  point (quaternion w, x, y, z or roll-pitch-yaw), interpolated along each rest-to-rest segment on the geodesic
+  (slerp) with the same time scaling.
 
 ``orientation``: ``fixed`` (the default on arms with six joints or more: the flange keeps the orientation it has at
 the IK posture), ``free`` (position only; the default on arms with fewer joints, which cannot hold an orientation
@@ -84,13 +86,15 @@ class WaypointsPath(StrictModel):
     times: Optional[list[float]] = Field(default=None, description="Arrival time at each point (s), from 0, "
                                          "strictly increasing. Omit to time the motion from the limits")
     motion: Literal["rest", "through"] = Field(
-        default="rest", description="rest: straight segments, at rest at every point; through: an interpolating "
-        "spline through the points (at rest at the first and last only)")
+        default="rest", description="rest: straight segments, at rest at every point; through: the minimum-jerk "
+        "spline through the points (the complete quintic spline), at rest only at the first and last point and at "
+        "each point with a dwell")
     orientations: Optional[list[Orientation4]] = Field(
         default=None, description="Flange orientation at each point: a quaternion [w, x, y, z] or roll-pitch-yaw "
         "[r, p, y] (rad, world frame); slerped along each segment (motion: rest only)")
     velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange speed limit (m/s) the timing "
-                                               "respects along each straight segment (without times)")
+                                               "respects along the path (without times): each straight segment's "
+                                               "peak (motion: rest), the spline's peak (motion: through)")
     acceleration_limit: Optional[PosFloat] = Field(default=None, description="Flange acceleration limit (m/s^2)")
     jerk_limit: Optional[PosFloat] = Field(default=None, description="Flange jerk limit (m/s^3)")
     angular_velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange angular speed limit "
@@ -98,7 +102,7 @@ class WaypointsPath(StrictModel):
     angular_acceleration_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^2)")
     angular_jerk_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^3)")
     dwell: Union[float, list[float]] = Field(default=0.0, description="Hold time at each point after arriving (s): "
-                                             "one number for every point, or one per point (motion: rest)")
+                                             "one number for every point, or one per point (motion: through stops at a point with a dwell)")
     repeat: int = Field(default=1, ge=1, le=10**9, description="Play the path this many times (closed: the last "
                         "point, and orientation, equal to the first)")
     loop: bool = Field(default=False, description="Repeat for ever (closed path)")
@@ -121,9 +125,6 @@ class WaypointsPath(StrictModel):
         if self.times is not None and limits:
             raise ValueError("give times or limits (velocity_limit, acceleration_limit, jerk_limit, angular_...), "
                              "not both")
-        if limits and self.motion != "rest":
-            raise ValueError("timing from limits needs motion: rest (the closed-form durations are those of "
-                             "rest-to-rest segments); give times for motion: through")
         if any(x is not None for x in self._limits()[3:]) and self.orientations is None:
             raise ValueError("angular limits need orientations (the flange's rotation between points)")
         if self.times is not None:
@@ -145,8 +146,6 @@ class WaypointsPath(StrictModel):
         if np.any(dwell < 0):
             k = int(np.argmax(dwell < 0))
             raise ValueError(f"dwell[{k}] is {dwell[k]:g}; a dwell is >= 0 s")
-        if np.any(dwell > 0) and self.motion != "rest":
-            raise ValueError("dwell needs motion: rest (a spline through the points does not stop at them)")
         if self.times is not None:
             for k in range(K - 1):
                 if dwell[k] >= self.times[k + 1] - self.times[k]:
@@ -167,10 +166,20 @@ class WaypointsPath(StrictModel):
                                  f"first (add {self.points[0]} at the end)")
         return self
 
+    def _stops(self) -> list[int]:
+        """The points where the flange comes to rest: every point (motion: rest); the first, the last and every
+        point with a dwell (motion: through)."""
+        K = len(self.points)
+        if self.motion == "rest":
+            return list(range(K))
+        dwell = self._dwell()
+        return [0] + [k for k in range(1, K - 1) if dwell[k] > 0] + [K - 1]
+
     def schedule(self) -> "Schedule":
-        """Arrival times (given, or from the limits by the joint waypoints' closed form,
-        tasks.waypoints.rest_to_rest_durations: the segment's length against the linear limits, its rotation angle
-        against the angular ones), and the knots with a hold after each dwell."""
+        """Arrival times (given, or from the limits: the joint waypoints' closed form,
+        tasks.waypoints.rest_to_rest_durations, on the segment's length against the linear limits and its rotation
+        angle against the angular ones; under motion: through each piece between stops then stretched by
+        :func:`through_stretch`), and the knots with a hold after each dwell."""
         from tvblf_cli.tasks.waypoints import arrivals, rest_to_rest_durations
 
         P = np.asarray(self.points, dtype=np.float64)
@@ -187,7 +196,12 @@ class WaypointsPath(StrictModel):
             lim = self._limits()
             per = [None if lim[i] is None and lim[i + 3] is None else
                    np.array([lim[i] or inf, lim[i + 3] or inf]) for i in range(3)]
-            arrive = arrivals(rest_to_rest_durations(np.hstack([D, ang]), *per), dwell)
+            moves = rest_to_rest_durations(np.hstack([D, ang]), *per)
+            if self.motion == "through":
+                stops = self._stops()
+                for a, b in zip(stops[:-1], stops[1:]):
+                    moves[a:b] *= through_stretch(P[a:b + 1], moves[a:b], self._limits()[:3])
+            arrive = arrivals(moves, dwell)
         times, pts, rots = [], [], []
         for k in range(len(P)):
             times.append(arrive[k])
@@ -199,13 +213,21 @@ class WaypointsPath(StrictModel):
                 rots.append(Rs[k] if Rs is not None else None)
         period = float(arrive[-1] + dwell[-1])
         plays = float("inf") if self.loop else float(self.repeat)
-        return Schedule(arrive, np.asarray(times), np.asarray(pts), rots if Rs is not None else None, period, plays)
+        pieces: tuple[tuple[int, int], ...] = ()
+        if self.motion == "through":
+            # knot index of each point's arrival (a dwell adds its departure knot after it)
+            at = np.cumsum([0] + [1 + int(dwell[k] > 0) for k in range(len(P) - 1)])
+            stops = self._stops()
+            pieces = tuple((int(at[a]) + int(dwell[a] > 0), int(at[b])) for a, b in zip(stops[:-1], stops[1:]))
+        return Schedule(arrive, np.asarray(times), np.asarray(pts), rots if Rs is not None else None, period, plays,
+                        pieces)
 
 
 @dataclass(frozen=True)
 class Schedule:
     """A waypoint path's timing: ``arrive`` (K,) per point; the knots ``times``, ``points``, ``rotations`` (a hold
-    after each dwell repeats its point); one play lasts ``period`` s, played ``plays`` times (inf: forever)."""
+    after each dwell repeats its point); one play lasts ``period`` s, played ``plays`` times (inf: forever).
+    ``pieces`` (motion: through): the first and last knot index of each spline between two stops."""
 
     arrive: np.ndarray
     times: np.ndarray
@@ -213,6 +235,7 @@ class Schedule:
     rotations: list[np.ndarray] | None
     period: float
     plays: float
+    pieces: tuple[tuple[int, int], ...] = ()
 
     def local(self, t: np.ndarray) -> np.ndarray:
         """Time within the play at run time t (after the last play: its end, held)."""
@@ -374,20 +397,66 @@ def _waypoints(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, ...]:
     P = sch.points
     times = sch.times
     if p.motion == "through":
-        from scipy.interpolate import make_interp_spline
-
-        k = 5 if len(times) >= 6 else 3 if len(times) >= 4 else 1
-        if k == 1:
-            return _waypoints(p.model_copy(update={"motion": "rest", "repeat": 1, "loop": False}), t)
-        # clamped ends (zero velocity and, for the quintic, zero acceleration): the flange starts and ends at rest
-        bc = [(1, np.zeros(3))] if k == 3 else [(1, np.zeros(3)), (2, np.zeros(3))]
-        spl = make_interp_spline(times, P, k=k, bc_type=(bc, bc))
-        tc = np.clip(t, times[0], times[-1])
-        moving = ((t >= times[0]) & (t <= times[-1]))[:, None]
-        return spl(tc), np.where(moving, spl(tc, 1), 0.0), np.where(moving, spl(tc, 2), 0.0)
+        # at rest at the latest knot at or before t (a stop, a dwell: exactly the point), unless strictly inside
+        # a piece's spline
+        j = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
+        x, dx, ddx = P[j].copy(), np.zeros((len(t), 3)), np.zeros((len(t), 3))
+        for a, b in sch.pieces:
+            inside = (t > times[a]) & (t < times[b])
+            if inside.any():
+                spl = through_spline(times[a:b + 1], P[a:b + 1])
+                x[inside], dx[inside], ddx[inside] = spl(t[inside]), spl(t[inside], 1), spl(t[inside], 2)
+        return x, dx, ddx
     j, s, ds, dds = _segments(times, t)
     d = P[j + 1] - P[j]
     return P[j] + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
+
+
+def through_spline(times: np.ndarray, points: np.ndarray) -> Any:
+    """The minimum-jerk motion through ``points`` at ``times`` that starts and ends at rest: the complete quintic
+    spline (knots at the points, C4 across them, velocity and acceleration zero at both ends), which among all
+    motions through the points at those times minimises the integral of the squared jerk (Flash and Hogan's
+    via-point rule). For two points it is the rest-to-rest quintic 10 s^3 - 15 s^4 + 6 s^5 of motion: rest."""
+    from scipy.interpolate import make_interp_spline
+
+    zero = np.zeros(points.shape[1])
+    ends = [(1, zero), (2, zero)]
+    return make_interp_spline(times, points, k=5, bc_type=(ends, ends))
+
+
+def spline_peaks(spl: Any) -> np.ndarray:
+    """[max |dx|, max |ddx|, max |dddx|] of a vector spline over its span, exactly (to rounding): on each knot
+    interval the squared norm of a derivative is a polynomial, whose maxima lie at the interval's ends or at real
+    roots of its derivative."""
+    from scipy.interpolate import BSpline, PPoly
+
+    parts = [PPoly.from_spline(BSpline(spl.t, spl.c[:, i], spl.k)) for i in range(spl.c.shape[1])]
+    x = parts[0].x
+    out = np.zeros(3)
+    for order in (1, 2, 3):
+        coeffs = [pp.derivative(order).c for pp in parts]
+        for i in np.flatnonzero(np.diff(x) > 0):
+            h = x[i + 1] - x[i]
+            sq = np.zeros(1)
+            for c in coeffs:
+                sq = np.polyadd(sq, np.polymul(c[:, i], c[:, i]))
+            crit = np.roots(np.polyder(sq)) if len(sq) > 1 else np.zeros(0)
+            u = np.concatenate([[0.0, h], crit[np.abs(crit.imag) < 1e-9 * max(h, 1.0)].real])
+            u = u[(u >= 0.0) & (u <= h)]
+            out[order - 1] = max(out[order - 1], float(np.sqrt(max(float(np.polyval(sq, u).max()), 0.0))))
+    return out
+
+
+def through_stretch(points: np.ndarray, moves: np.ndarray, limits: list[float | None]) -> float:
+    """The common factor f by which one piece's move durations (the initial allocation: each move's rest-to-rest
+    duration) are stretched so that the spline's peak speed, acceleration and jerk along the path meet the limits
+    (v, a, j; None where not given), the binding one exactly. A uniform stretch of time by f divides the spline's
+    speed by f, its acceleration by f^2 and its jerk by f^3 (the spline through the same points at the stretched
+    times is the stretched spline), so f = max over the given limits of (peak / limit)^(1 / order)."""
+    if len(moves) == 1:
+        return 1.0  # the rest-to-rest quintic: its closed-form duration already meets the binding limit exactly
+    peaks = spline_peaks(through_spline(np.concatenate([[0.0], np.cumsum(moves)]), points))
+    return max((peaks[i] / lim) ** (1.0 / (i + 1)) for i, lim in enumerate(limits) if lim is not None)
 
 
 def rotation(o: list[float]) -> np.ndarray:
