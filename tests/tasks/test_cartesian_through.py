@@ -202,3 +202,49 @@ def test_cli_refuses_a_bad_limit_with_exit_2_and_writes_nothing(tmp_path, run_cl
 
 def test_stretch_of_a_single_move_is_the_closed_form():
     assert through_stretch(np.asarray(PTS[:2]), np.array([0.5]), [0.1, None, None]) == 1.0
+
+
+def test_a_sweep_over_a_limit_retimes_each_run(tmp_path, monkeypatch, capsys):
+    """`tvblf sweep ... trajectory.path.velocity_limit=a,b`: each run's logged desired flange path is the spline
+    timed from its own limit (at the rule's arrival times it is at the points; its peak speed, from differences of
+    the logged rows, is that run's limit to 1 %: the 1 kHz rows resolve the peak to about (dt / T)^2)."""
+    import h5py
+    import yaml
+
+    from tests.conftest import cli_in_process
+
+    pts = PTS[:4]
+    body = {"name": "thr", "duration": 1.2, "robot": {"model": "iiwa14"},
+            "trajectory": {"kind": "cartesian", "posture": IIWA, "orientation": "free",
+                           "path": {"kind": "waypoints", "points": pts, "motion": "through", "velocity_limit": 0.4}},
+            "controller": {"kind": "computed_torque", "kp": 400.0, "kd": 40.0}}
+    (tmp_path / "thr.yaml").write_text(yaml.safe_dump(body, sort_keys=False))
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli_in_process(monkeypatch, capsys, "sweep", "thr.yaml", "trajectory.path.velocity_limit=0.4,0.6",
+                                  "--jobs", "1", "--out", tmp_path / "sweep")
+    assert code == 0, err
+    logs = sorted((tmp_path / "sweep").rglob("*.h5"))
+    assert len(logs) == 2
+    for log, v in zip(logs, (0.4, 0.6)):
+        sch = _through(points=pts, velocity_limit=v).schedule()
+        with h5py.File(log, "r") as f:
+            t, x_d = f["time"][()], f["task/flange_pos_d"][()]
+        k = np.rint(sch.arrive / (t[1] - t[0])).astype(int)
+        k = k[k < len(t)]
+        assert len(k) >= 3
+        np.testing.assert_allclose(x_d[k], np.asarray(pts)[: len(k)], atol=2e-4 * v / 0.4)  # rows on the 1 ms grid
+        speed = np.linalg.norm(np.diff(x_d, axis=0), axis=1) / (t[1] - t[0])
+        assert speed.max() == pytest.approx(v, rel=1e-2), log.name
+
+
+def test_the_example_validates_and_prints_its_timing(run_cli):
+    """scenarios/examples/tasks/iiwa_through_limits.yaml: validate converts it and prints, per piece between stops,
+    the peaks along the spline beside the limits, the binding one marked."""
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "scenarios/examples/tasks/iiwa_through_limits.yaml"
+    res = run_cli("validate", str(example))
+    assert res.returncode == 0, res.stderr
+    lines = [line for line in res.stdout.splitlines() if line.startswith("#   points ")]
+    assert len(lines) == 2 and all("binding" in line for line in lines), res.stdout[-2000:]
+    assert "motion: through, timed from velocity_limit, acceleration_limit, jerk_limit" in res.stdout

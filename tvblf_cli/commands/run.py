@@ -210,6 +210,9 @@ def validate(scenario: ScenarioArg, overrides: OverridesArg = None) -> None:
         from tvblf_cli.tasks.ik import describe
 
         typer.echo(f"# {describe(ik_result[0])}")
+        timing = getattr(loaded.scenario.trajectory.path, "timing_lines", None)
+        for line in timing() if timing is not None else []:  # Cartesian waypoints: arrivals and peaks (docs/tasks.md)
+            typer.echo(f"# {line}")
     # M(q) along this reference, a W̄ and search ranges: what `tvblf model ARM --along SCENARIO` prints
     from tvblf_cli.experiments.tune.inertia import inertia_along, report as inertia_report
 

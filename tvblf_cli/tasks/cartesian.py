@@ -175,12 +175,54 @@ class WaypointsPath(StrictModel):
         dwell = self._dwell()
         return [0] + [k for k in range(1, K - 1) if dwell[k] > 0] + [K - 1]
 
+    def _rest_to_rest_moves(self, P: np.ndarray, Rs: list[np.ndarray] | None) -> np.ndarray:
+        """Each segment's least rest-to-rest duration under the limits (tasks.waypoints' closed form on its length
+        and its rotation angle)."""
+        from tvblf_cli.tasks.waypoints import rest_to_rest_durations
+
+        D = np.linalg.norm(np.diff(P, axis=0), axis=1)[:, None]
+        ang = np.zeros_like(D)
+        if Rs is not None:
+            ang[:, 0] = [float(np.linalg.norm(_log3(Rs[k].T @ Rs[k + 1]))) for k in range(len(Rs) - 1)]
+        inf = float("inf")
+        lim = self._limits()
+        per = [None if lim[i] is None and lim[i + 3] is None else
+               np.array([lim[i] or inf, lim[i + 3] or inf]) for i in range(3)]
+        return rest_to_rest_durations(np.hstack([D, ang]), *per)
+
+    def timing_lines(self) -> list[str]:
+        """What validate prints of the timing: the arrival times and, per piece between stops, the peak speed,
+        acceleration and jerk along the path beside the limits (and, timed from limits under motion: through, the
+        piece's stretch of its rest-to-rest durations)."""
+        sch = self.schedule()
+        given = "given times" if self.times is not None else "timed from " + ", ".join(
+            k for k in ("velocity_limit", "acceleration_limit", "jerk_limit", "angular_velocity_limit",
+                        "angular_acceleration_limit", "angular_jerk_limit") if getattr(self, k) is not None)
+        lines = [f"cartesian waypoints (motion: {self.motion}, {given}): arrivals "
+                 + ", ".join(f"{x:.4g}" for x in sch.arrive) + f" s; one play {sch.period:.4g} s"]
+        if self.motion != "through":
+            return lines
+        P = np.asarray(self.points, dtype=np.float64)
+        initial = self._rest_to_rest_moves(P, None) if self.times is None else None
+        stops = self._stops()
+        limits = self._limits()[:3]
+        for (a, b), (ka, kb) in zip(sch.pieces, zip(stops[:-1], stops[1:])):
+            peaks = spline_peaks(through_spline(sch.times[a:b + 1], sch.points[a:b + 1]))
+            text = []
+            for value, unit, lim in zip(peaks, ("m/s", "m/s^2", "m/s^3"), limits):
+                text.append(f"{value:.4g} {unit}" + ("" if lim is None else f" (limit {lim:g}"
+                                                      + (", binding)" if value >= lim * (1 - 1e-9) else ")")))
+            stretch = "" if initial is None else (
+                f"; {(sch.times[b] - sch.times[a]) / initial[ka:kb].sum():.4g} x its rest-to-rest durations")
+            lines.append(f"  points {ka}-{kb}: peak speed {text[0]}, acceleration {text[1]}, jerk {text[2]}{stretch}")
+        return lines
+
     def schedule(self) -> "Schedule":
         """Arrival times (given, or from the limits: the joint waypoints' closed form,
         tasks.waypoints.rest_to_rest_durations, on the segment's length against the linear limits and its rotation
         angle against the angular ones; under motion: through each piece between stops then stretched by
         :func:`through_stretch`), and the knots with a hold after each dwell."""
-        from tvblf_cli.tasks.waypoints import arrivals, rest_to_rest_durations
+        from tvblf_cli.tasks.waypoints import arrivals
 
         P = np.asarray(self.points, dtype=np.float64)
         Rs = [rotation(o) for o in self.orientations] if self.orientations is not None else None
@@ -188,15 +230,7 @@ class WaypointsPath(StrictModel):
         if self.times is not None:
             arrive = np.asarray(self.times, dtype=np.float64)
         else:
-            D = np.linalg.norm(np.diff(P, axis=0), axis=1)[:, None]
-            ang = np.zeros_like(D)
-            if Rs is not None:
-                ang[:, 0] = [float(np.linalg.norm(_log3(Rs[k].T @ Rs[k + 1]))) for k in range(len(Rs) - 1)]
-            inf = float("inf")
-            lim = self._limits()
-            per = [None if lim[i] is None and lim[i + 3] is None else
-                   np.array([lim[i] or inf, lim[i + 3] or inf]) for i in range(3)]
-            moves = rest_to_rest_durations(np.hstack([D, ang]), *per)
+            moves = self._rest_to_rest_moves(P, Rs)
             if self.motion == "through":
                 stops = self._stops()
                 for a, b in zip(stops[:-1], stops[1:]):
