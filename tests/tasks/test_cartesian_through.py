@@ -108,6 +108,10 @@ def test_few_points_start_and_end_without_an_acceleration_jump():
     b = sample_path(CartesianSpec(path=WaypointsPath(**two), orientation="free"), t, None, 7)
     for u, w in ((a.x, b.x), (a.dx, b.dx), (a.ddx, b.ddx)):
         np.testing.assert_allclose(u, w, rtol=0, atol=1e-12)
+    three = sample_path(CartesianSpec(path=_through(points=PTS[:3], times=[0.0, 0.4, 0.8]), orientation="free"),
+                        np.array([0.4]), None, 7)  # 3 points pass the middle one (until 24 Dec: a stop there)
+    np.testing.assert_allclose(three.x[0], PTS[1], atol=1e-12)
+    assert np.linalg.norm(three.dx[0]) > 0.1
 
 
 def test_a_dwell_stops_the_spline_and_each_piece_meets_its_binding_limit():
