@@ -169,24 +169,33 @@ def test_another_hdf5_build_reads_the_small_logs_value_for_value(tmp_path, plain
 
 
 @pytest.mark.parametrize("compression,float32", [(None, False), ("deflate", True)])
-def test_derived_dataset_written_in_whole_chunks_reads_back(tmp_path, compression, float32):
-    """write_derived (the task/ group's path around HDF5's chunk cache) stores what ``ds[a:b] = v`` stores: the
-    values (rounded to float32 when so stored), a partial last chunk, the writer's filters; a start inside a chunk
-    is refused (a direct chunk write replaces the whole chunk)."""
+def test_derived_datasets_are_computed_chunk_by_chunk_from_the_rows_as_stored(tmp_path, compression, float32):
+    """LogWriter.derive (the task/ group's path): each chunk's derived rows come from its rows as stored (float32
+    where so stored), a partial last chunk included, and are stored with the writer's filters: the file holds what
+    the function gives on the whole dataset read back. Declaring after the first row is refused."""
     rows, cr = 10, 4
     path = tmp_path / "d.h5"
-    writer = LogWriter(path, [("time", 0, "s")], chunk_rows=cr, compression=compression)
-    writer.append(np.arange(rows, dtype=np.float64)[:, None])
-    writer.end_rows()
+    writer = LogWriter(path, [("time", 0, "s"), ("a", 2, "m")], chunk_rows=cr, compression=compression,
+                       float32=("a",) if float32 else ())
+    calls = []
+
+    def compute(block):
+        calls.append(len(block["a"]))
+        a = np.asarray(block["a"], dtype=np.float64)
+        return [np.stack([a[:, 0] * 3.0, np.sin(a[:, 1]), block["time"]], axis=1), np.hypot(a[:, 0], a[:, 1])]
+
+    writer.derive([("task/x", 3, "m"), ("task/r", 0, "m")], compute, ("time", "a"), float32=float32)
     values = np.random.default_rng(1).normal(size=(rows, 3))
-    ds = writer.create_derived("task/x", (rows, 3), "m", float32=float32)
-    writer.write_derived(ds, 0, values[:8])
-    writer.write_derived(ds, 8, values[8:])
-    with pytest.raises(ValueError, match="multiple of the chunk rows"):
-        writer.write_derived(ds, 2, values[2:4])
+    writer.append(values[:7])
+    with pytest.raises(ValueError, match="before the first row"):
+        writer.derive([("task/y", 0, "m")], compute, ("a",))
+    writer.append(values[7:])
     writer.finish()
+    assert calls == [4, 4, 2]
     with h5py.File(path) as f:
-        got = f["task/x"][:]
-        assert got.dtype == (np.float32 if float32 else np.float64)
-        assert f["task/x"].compression == ("gzip" if compression else None)
-    assert np.array_equal(got, values.astype(got.dtype))
+        want = compute({"time": f["time"][()], "a": f["a"][()]})
+        for name, expect in zip(("task/x", "task/r"), want):
+            got = f[name][()]
+            assert got.dtype == (np.float32 if float32 else np.float64) and f[name].attrs["units"] == "m"
+            assert f[name].compression == ("gzip" if compression else None)
+            assert np.array_equal(got, expect.astype(got.dtype)), name

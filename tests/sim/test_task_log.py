@@ -167,3 +167,57 @@ def test_ik_is_reported_in_the_log_and_claims_read_task_metrics(logs):
     metric_of = _metric_lookup({"circle": log})
     value = metric_of("circle", "min_task_margin", Window(start=0.0))
     assert value.shape == (1,) and value[0] == pytest.approx(log["task/margin"].min())
+
+
+def _group(path):
+    with h5py.File(path) as f:
+        return {name: f["task"][name][()] for name in f["task"]}
+
+
+@pytest.mark.parametrize("float32", [False, True])
+def test_the_group_is_computed_on_the_writer_thread_and_equals_the_kinematics_of_the_stored_rows(
+        tmp_path, monkeypatch, float32):
+    """The task/ rows are computed chunk by chunk on the log writer's thread during the loop (LogWriter.derive), and
+    are bit for bit what the same kinematics gives on the log read back whole (task_log.compute, the old post-loop
+    way), and what a run with every chunk written in line (no thread) stores. 64-row chunks, so that the run has
+    many of them and a partial last one; with log_float32: all, from the float32 rows as stored."""
+    import threading
+
+    from tvblf_cli.logs import background
+    from tvblf_cli.robots import build_mujoco, read_arm
+    from tvblf_cli.robots.model import DEFAULT_ARM
+    from tvblf_cli.scenario import load_scenario
+    from tvblf_cli.sim import driver, task_log
+    from tvblf_cli.tasks import task_envelope
+
+    real_writer, real_call = driver.LogWriter, task_log.TaskRows.__call__
+    monkeypatch.setattr(driver, "LogWriter", lambda *a, **k: real_writer(*a, **{**k, "chunk_rows": 64}))
+    threads = []
+
+    def call(self, rows):
+        threads.append(threading.current_thread().name)
+        return real_call(self, rows)
+
+    monkeypatch.setattr(task_log.TaskRows, "__call__", call)
+    over = ["duration=0.5", "simulation.log_every=3", "envelope.task={kind: tube, radius: {initial: 0.01, "
+            "final: 1.0e-4, rate: 20.0}}"] + (["simulation.log_float32=all"] if float32 else [])
+    spec = tmp_path / "thread.yaml"
+    spec.write_text(yaml.safe_dump({"extends": str(ROOT / "configs" / "article.yaml"), "name": "thread"}))
+    scenario = load_scenario(spec, over)
+    path = driver.run(scenario, tmp_path / "thread").path
+    rows = -(-501 // 3)
+    assert len(threads) == -(-rows // 64) and threads[:-1] == ["tvblf-log-writer"] * (len(threads) - 1)
+    got = _group(path)
+    model = build_mujoco(DEFAULT_ARM, arm=read_arm("iiwa14"))[0]
+    with h5py.File(path) as f:
+        assert f["time"].shape == (rows,)
+        again = task_log.compute(f, model, 7, margin=lambda t, p, pd: task_envelope.margin(
+            scenario.scenario.envelope.task, t, p, pd))
+    assert sorted(got) == sorted(name.split("/")[1] for name in again)
+    for name, values in again.items():
+        stored = got[name.split("/")[1]]
+        assert stored.dtype == (np.float32 if float32 else np.float64) and stored.shape[0] == rows
+        assert np.array_equal(stored, values.astype(stored.dtype)), name
+    monkeypatch.setattr(background.Background, "submit", lambda self, job: job())  # every chunk in line
+    inline = _group(driver.run(scenario, tmp_path / "inline").path)
+    assert all(np.array_equal(inline[name], got[name]) for name in got) and sorted(inline) == sorted(got)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 import zlib
 from functools import partial
 from pathlib import Path
@@ -39,6 +40,9 @@ class Staging(NamedTuple):
     offsets: np.ndarray
     spans: np.ndarray
 
+
+Derive = Callable[[dict[str, np.ndarray]], Sequence[np.ndarray]]
+"""``compute(rows) -> blocks``: see :meth:`LogWriter.derive`."""
 
 RowSink = Callable[[dict[str, np.ndarray], int, int], None]
 """``sink(views, r0, r1)``: rows r0..r1-1 of every dataset's staged chunk (``views[name]``, float64) are new."""
@@ -98,6 +102,8 @@ class LogWriter:
         self._buffers = [_Chunks(columns, self._offsets, spans, cr, float32) for _ in range(2)]
         self._buf = self._buffers[0]
         self._thread: Background | None = None
+        self._derived: list[_Derived] = []
+        self._derived_seconds = 0.0
 
     @property
     def rows(self) -> int:
@@ -206,6 +212,8 @@ class LogWriter:
             if self._deflate:
                 data = _shuffle_deflate(data)
             dsid.write_direct_chunk((start,) if width == 0 else (start, 0), data)
+        if self._derived:
+            self._write_derived(buf, start, valid)
 
     def _flush_rows(self) -> None:
         """Write the staged rows as a last, partial chunk (only :meth:`finish` calls this: nothing may follow)."""
@@ -216,44 +224,63 @@ class LogWriter:
             self._staged = 0
 
     def end_rows(self) -> None:
-        """No more rows: the staged ones go to disk now, so that datasets derived from the logged rows can be read
-        back from :attr:`file` (e.g. the task/ group, tvblf_cli.sim.task_log) before :meth:`finish`."""
+        """No more rows: the staged ones (and their derived rows, :meth:`derive`) go to disk now, so that the file
+        can be read back from :attr:`file` before :meth:`finish`."""
         self._flush_rows()
         self._ended = True
 
-    def create_derived(self, name: str, shape: tuple[int, ...], units: str, float32: bool = False) -> Any:
-        """A dataset computed from the logged rows after :meth:`end_rows` (with this writer's compression)."""
-        if not getattr(self, "_ended", False):
-            raise ValueError("LogWriter.create_derived: call end_rows() first (rows still streaming)")
-        filters: dict[str, Any] = {}
-        if shape[0] > 0:  # the streamed datasets' chunk rows (and filters): the file's layout is theirs
-            filters["chunks"] = (min(self.chunk_rows, shape[0]), *shape[1:])
-            if self._deflate:
-                filters.update(shuffle=True, compression="gzip", compression_opts=DEFLATE_LEVEL)
-        ds = self._file.create_dataset(name, shape=shape, dtype="f4" if float32 else "f8", **filters)
-        ds.attrs["units"] = units
-        return ds
+    def derive(self, columns: Sequence[tuple[str, int, str]], compute: "Derive", inputs: Sequence[str],
+               float32: bool = False) -> None:
+        """Datasets computed from the logged rows, chunk by chunk as each chunk goes to disk (on the writer's
+        thread while the loop fills the next chunk, so that the run's wall time does not pay for them).
 
-    def write_derived(self, ds: Any, start: int, values: np.ndarray) -> None:
-        """Rows ``start ..`` of a dataset from :meth:`create_derived`, as whole chunks written directly, like the
-        streamed rows (``start`` a multiple of its chunk rows; the last chunk zero-padded beyond the extent).
-        Not ``ds[a:b] = values``: that goes through HDF5's chunk cache, which h5py 3.16 sizes at 8 MiB per dataset
-        and which fills to it with the written chunks: ~50 MB for the six task/ datasets of a long run, the peak
-        memory's whole growth with duration (docs/tasks.md, "Memory")."""
-        rows = int(ds.shape[0])
-        cr = int(ds.chunks[0])
-        if start % cr:
-            raise ValueError(f"LogWriter.write_derived: start {start} is not a multiple of the chunk rows {cr}")
-        values = np.asarray(values)
-        tail = tuple(int(x) for x in ds.shape[1:])
-        buf = np.zeros((cr, *tail), dtype=ds.dtype)
-        for r0 in range(0, values.shape[0], cr):
-            at = start + r0
-            valid = min(cr, values.shape[0] - r0, rows - at)
-            buf[:valid] = values[r0:r0 + valid]  # to f4 if stored so: round to nearest, as HDF5 would
-            buf[valid:] = 0.0
-            data: Any = _shuffle_deflate(buf) if self._deflate else buf
-            ds.id.write_direct_chunk((at,) + (0,) * len(tail), data)
+        ``compute(rows)`` gets ``rows[name]`` for each name in ``inputs``: the chunk's valid rows of that streamed
+        dataset *as stored* (float32 where so stored: what a read-back of the file gives) and returns one array per
+        column, in order, of as many rows. Rows are independent of the chunking (a row's values from its own input
+        row only), so the result is what the same function gives on the whole log read back. The datasets get the
+        streamed ones' chunk rows and filters; declare them before the first row."""
+        if self.rows:
+            raise ValueError("LogWriter.derive: declare derived datasets before the first row")
+        names = [name for name, _, _ in self._columns]
+        index = [names.index(name) for name in inputs]  # ValueError for an unknown input: a caller's bug
+        cr = self.chunk_rows
+        datasets, pads = [], []
+        for name, width, units in columns:
+            filters = {"shuffle": True, "compression": "gzip", "compression_opts": DEFLATE_LEVEL} if self._deflate else {}
+            dtype = "f4" if float32 else "f8"
+            ds = self._file.create_dataset(name, shape=(0,) if width == 0 else (0, width),
+                                           maxshape=(None,) if width == 0 else (None, width),
+                                           chunks=(cr,) if width == 0 else (cr, width), dtype=dtype, **filters)
+            ds.attrs["units"] = units
+            datasets.append((ds, width))
+            pads.append(np.zeros((cr,) if width == 0 else (cr, width), dtype=dtype))
+        self._derived.append(_Derived(compute, list(zip(inputs, index)), datasets, pads))
+
+    @property
+    def derived_seconds(self) -> float:
+        """Seconds spent computing the derived datasets so far (most of them on the writer's thread)."""
+        return self._derived_seconds
+
+    def _write_derived(self, buf: "_Chunks", start: int, valid: int) -> None:
+        """Every derived dataset's rows ``start .. start + valid - 1`` from ``buf``'s rows, as whole chunks written
+        directly like the streamed ones (not ``ds[a:b] = v``: that goes through HDF5's chunk cache, which h5py 3.16
+        sizes at 8 MiB per dataset and which fills to it, ~50 MB for the six task/ datasets of a long run;
+        docs/tasks.md, "Memory")."""
+        started = time.perf_counter()
+        end = start + valid
+        for derived in self._derived:
+            rows = {}
+            for name, i in derived.inputs:
+                single = buf.single[i]
+                rows[name] = (single if single is not None else buf.chunks[i])[:valid]
+            blocks = derived.compute(rows)
+            for (ds, width), pad, values in zip(derived.datasets, derived.pads, blocks):
+                pad[:valid] = values  # to f4 if stored so: round to nearest, as HDF5 would
+                pad[valid:] = 0.0  # beyond the dataset's extent: never read, zero so files are reproducible
+                data: Any = _shuffle_deflate(pad) if self._deflate else pad
+                ds.id.set_extent((end,) if width == 0 else (end, width))
+                ds.id.write_direct_chunk((start,) if width == 0 else (start, 0), data)
+        self._derived_seconds += time.perf_counter() - started
 
     def set_attrs(self, attrs: dict[str, Any], where: str = "/") -> None:
         self._drain()  # metadata after the chunks, in the same order as without the thread (reproducible files)
@@ -295,6 +322,16 @@ class LogWriter:
             self._file.close()
         finally:
             self.tmp_path.unlink(missing_ok=True)
+
+
+class _Derived(NamedTuple):
+    """Datasets computed from the streamed rows (:meth:`LogWriter.derive`): the function, its inputs (name, column
+    index), the datasets (with their widths) and one zero-padded chunk of each, reused."""
+
+    compute: Derive
+    inputs: list[tuple[str, int]]
+    datasets: list[tuple[Any, int]]
+    pads: list[np.ndarray]
 
 
 class _Chunks:

@@ -438,6 +438,13 @@ def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int
                                    sinks=sinks)
             except OSError as exc:
                 raise OutputError(f"{final}: cannot create the log ({exc.strerror or exc})") from None
+            task_env = getattr(loaded.scenario.envelope, "task", None)
+            try:  # the task/ group: computed chunk by chunk on the writer's thread during the loop (sim/task_log.py)
+                task_log.attach(writer, plant.model, plant.n, float32=sim.log_float32 == "all",
+                                margin=None if task_env is None else partial(task_envelope.margin, task_env))
+            except BaseException:
+                writer.abort()
+                raise
             started = time.perf_counter()
 
             def write_attrs(status: str, reason: str, steps: int, status_time: float, wall: float) -> dict[str, Any]:
@@ -467,11 +474,7 @@ def _run(loaded: LoadedScenario, out: Path, final: Path, progress: Callable[[int
                 writer.file.require_group("disturbance")
                 writer.set_attrs(disturbances.describe(_with_rope_length(plant.disturbances)), where="disturbance")
                 writer.end_rows()
-                task_env = getattr(loaded.scenario.envelope, "task", None)
-                task_started = time.perf_counter()
-                task_log.write(writer, plant.model, plant.n, float32=sim.log_float32 == "all",
-                               margin=None if task_env is None else partial(task_envelope.margin, task_env))
-                writer.set_attrs({"task_log_seconds": time.perf_counter() - task_started})
+                writer.set_attrs({"task_log_seconds": writer.derived_seconds})  # mostly on the writer's thread
                 return attrs
 
             def emergency(signum: int, k_stuck: int, rows: int) -> None:

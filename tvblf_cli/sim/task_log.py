@@ -1,10 +1,12 @@
 """The log's ``task/`` group: the flange's actual and desired pose and the Cartesian error, for every run.
 
-Computed after the loop, from the rows already logged (``state/q`` and ``reference/q``), by forward kinematics of
-the plant's own model, before the log is renamed into place: the hot loop does not pay for it, and a sinusoid
-run's other datasets are the bits they always were (the group is an addition; tests/test_golden_logs.py). Rows are
-read and written in blocks, so memory does not grow with the run's length; the kinematics is compiled (MuJoCo's
-mj_kinematics through :mod:`tvblf_cli.engine.mjc`, ~1 us a row).
+Computed from the logged rows (``state/q`` and ``reference/q`` as stored) by forward kinematics of the plant's own
+model, chunk by chunk as the log writer's thread writes each chunk (LogWriter.derive): during the loop, on the
+second core, so that neither the hot loop nor the run's wall time pays for it (after the loop it cost 0.3-0.45 s of
+a 200 s run at one row per step, the whole of issue 18's margin; docs/performance.md). A sinusoid run's other
+datasets are the bits they always were (the group is an addition; tests/test_golden_logs.py), and the group's
+values are those of the same kinematics on the log read back (:func:`compute`). Memory: a chunk at a time; the
+kinematics is compiled (MuJoCo's mj_kinematics through :mod:`tvblf_cli.engine.mjc`, ~0.6 us a row and side).
 
 Datasets (T rows each, world frame): ``task/flange_pos`` and ``task/flange_pos_d`` (T, 3) m, ``task/flange_quat``
 and ``task/flange_quat_d`` (T, 4) unit quaternions [w, x, y, z] (sign chosen with w >= 0),
@@ -20,7 +22,8 @@ import numpy as np
 
 from tvblf_cli.tasks.flange_fk import FlangeKinematics, _mat_to_quat, flange_rows, quat_angle, rotations_to_quats
 
-__all__ = ["DATASETS", "FlangeKinematics", "_mat_to_quat", "flange_rows", "quat_angle", "rotations_to_quats", "write"]
+__all__ = ["DATASETS", "FlangeKinematics", "TaskRows", "_mat_to_quat", "attach", "compute", "flange_rows", "quat_angle",
+           "rotations_to_quats"]
 
 DATASETS = (
     ("task/flange_pos", 3, "m"),
@@ -30,62 +33,41 @@ DATASETS = (
     ("task/position_error", 0, "m"),
     ("task/orientation_error", 0, "rad"),
 )
-BLOCK_ROWS = 8192
-"""Rows read, converted and written at a time (rounded down to whole chunks of the log, at least one): a few MB at
-most, so a long run's peak memory is its short run's (tests/experiments/test_bench.py:
-test_memory_does_not_grow_with_duration; 65 536 rows cost ~25 MB more). The blocks go to disk as whole chunks,
-around HDF5's chunk cache (LogWriter.write_derived: through it, a 3600 s run at log_every 10 peaked 50 MB higher
-than a 60 s one)."""
+INPUTS = ("time", "state/q", "reference/q")
+"""The streamed datasets the group is computed from."""
 
 
-def _uncached(f: Any, name: str) -> Any:
-    """Dataset ``name`` of file ``f`` opened without a chunk cache: its blocks are read once, in order, and the
-    cache (8 MiB per dataset in h5py 3.16) would only fill to its size (+16 MB of peak memory for state/q and
-    reference/q of a long run)."""
-    import h5py
+class TaskRows:
+    """The task/ rows of a block of logged rows (the writer's ``derive`` function, LogWriter.derive): the flange's
+    pose by forward kinematics of ``state/q`` and ``reference/q`` as stored, on one private MjData per side (the
+    writer's thread calls it while the loop runs on the main thread's plant data)."""
 
-    dapl = h5py.h5p.create(h5py.h5p.DATASET_ACCESS)
-    dapl.set_chunk_cache(0, 0, 1.0)
-    return h5py.Dataset(h5py.h5d.open(f.id, name.encode(), dapl=dapl))
+    def __init__(self, model: Any, n: int, margin: Any = None) -> None:
+        self.fk, self.fk_d = FlangeKinematics(model, n), FlangeKinematics(model, n)
+        self.margin = margin
+        self.columns = list(DATASETS) + ([("task/margin", 0, "m")] if margin is not None else [])
+
+    def __call__(self, rows: dict[str, np.ndarray]) -> list[np.ndarray]:
+        pos, quat = self.fk(rows["state/q"])
+        pos_d, quat_d = self.fk_d(rows["reference/q"])
+        out = [pos, pos_d, quat, quat_d, np.linalg.norm(pos_d - pos, axis=1), quat_angle(quat, quat_d)]
+        if self.margin is not None:
+            out.append(self.margin(rows["time"], pos, pos_d))
+        return out
 
 
-def write(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = None) -> None:
-    """Add the task/ datasets to the writer's file (every row is on disk: after ``writer.end_rows()``).
+def attach(writer: Any, model: Any, n: int, float32: bool = False, margin: Any = None) -> TaskRows:
+    """Declare the task/ datasets on a writer before its first row: each chunk's task/ rows are computed as the
+    chunk goes to disk, on the writer's thread during the loop (LogWriter.derive), not after it.
 
     ``margin``: None, or a function (t, pos, pos_d block) -> margin block of ``envelope.task``."""
-    f = writer.file
-    rows = int(f["time"].shape[0])
-    names = list(DATASETS) + ([("task/margin", 0, "m")] if margin is not None else [])
-    out = {}
-    for name, width, units in names:
-        shape = (rows,) if width == 0 else (rows, width)
-        out[name] = writer.create_derived(name, shape, units, float32)
-    fk, fk_d = FlangeKinematics(model, n), FlangeKinematics(model, n)  # one MjData per thread
-    if rows == 0:
-        return
-    from concurrent.futures import ThreadPoolExecutor
-
-    q, q_d = _uncached(f, "state/q"), _uncached(f, "reference/q")
-    chunk = int(next(iter(out.values())).chunks[0])
-    step = chunk * max(1, BLOCK_ROWS // chunk)
-    # The desired rows' kinematics on a second thread (the compiled kinematics releases the GIL): this group is
-    # most of what a log_every-1 run pays after its loop (~0.6 us of mj_kinematics per row and side)
-    with ThreadPoolExecutor(1, thread_name_prefix="tvblf-task-fk") as pool:
-        for start in range(0, rows, step):
-            stop = min(rows, start + step)
-            desired = pool.submit(fk_d, q_d[start:stop])
-            pos, quat = fk(q[start:stop])
-            pos_d, quat_d = desired.result()
-            _write_block(writer, out, f, margin, start, stop, pos, quat, pos_d, quat_d)
+    rows = TaskRows(model, n, margin)
+    writer.derive(rows.columns, rows, INPUTS, float32=float32)
+    return rows
 
 
-def _write_block(writer: Any, out: dict[str, Any], f: Any, margin: Any, start: int, stop: int, pos: np.ndarray,
-                 quat: np.ndarray, pos_d: np.ndarray, quat_d: np.ndarray) -> None:
-    """Rows ``start:stop`` of every task/ dataset from the two sides' poses."""
-    block = {"task/flange_pos": pos, "task/flange_pos_d": pos_d, "task/flange_quat": quat,
-             "task/flange_quat_d": quat_d, "task/position_error": np.linalg.norm(pos_d - pos, axis=1),
-             "task/orientation_error": quat_angle(quat, quat_d)}
-    if margin is not None:
-        block["task/margin"] = margin(f["time"][start:stop], pos, pos_d)
-    for name, values in block.items():
-        writer.write_derived(out[name], start, values)
+def compute(f: Any, model: Any, n: int, margin: Any = None) -> dict[str, np.ndarray]:
+    """The task/ group of an open log computed again from its stored rows, in one block: what :func:`attach`
+    writes, for checks (tests/sim/test_task_log.py) and for a log written before the group existed."""
+    task = TaskRows(model, n, margin)
+    return dict(zip([name for name, _, _ in task.columns], task({name: f[name][()] for name in INPUTS})))
