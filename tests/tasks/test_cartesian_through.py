@@ -188,18 +188,21 @@ def test_bad_timing_refused(kw, words):
         _through(**kw)
 
 
-def test_cli_refuses_a_bad_limit_with_exit_2_and_writes_nothing(tmp_path, run_cli):
+def test_cli_refuses_a_bad_limit_with_exit_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
     import yaml
+
+    from tests.conftest import cli_in_process
 
     body = {"name": "bad", "duration": 0.5, "robot": {"model": "iiwa14"},
             "trajectory": {"kind": "cartesian", "posture": IIWA, "path": {
                 "kind": "waypoints", "points": PTS, "motion": "through", "acceleration_limit": 0.0}},
             "controller": {"kind": "pd", "kp": 100.0, "kd": 20.0}}
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(body))
+    monkeypatch.chdir(tmp_path)
     for command in (("validate", "bad.yaml"), ("run", "bad.yaml", "--out", "out")):
-        res = run_cli(*command)
-        assert res.returncode == 2, res.stderr
-        lines = res.stderr.strip().splitlines()
+        code, _, err = cli_in_process(monkeypatch, capsys, *command)
+        assert code == 2, err
+        lines = err.strip().splitlines()
         assert len(lines) == 1 and "acceleration_limit" in lines[0] and "greater than 0" in lines[0], lines
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
@@ -241,14 +244,16 @@ def test_a_sweep_over_a_limit_retimes_each_run(tmp_path, monkeypatch, capsys):
         assert speed.max() == pytest.approx(v, rel=1e-2), log.name
 
 
-def test_the_example_validates_and_prints_its_timing(run_cli):
+def test_the_example_validates_and_prints_its_timing(monkeypatch, capsys):
     """scenarios/examples/tasks/iiwa_through_limits.yaml: validate converts it and prints, per piece between stops,
     the peaks along the spline beside the limits, the binding one marked."""
     from pathlib import Path
 
+    from tests.conftest import cli_in_process
+
     example = Path(__file__).resolve().parents[2] / "scenarios/examples/tasks/iiwa_through_limits.yaml"
-    res = run_cli("validate", str(example))
-    assert res.returncode == 0, res.stderr
-    lines = [line for line in res.stdout.splitlines() if line.startswith("#   points ")]
-    assert len(lines) == 2 and all("binding" in line for line in lines), res.stdout[-2000:]
-    assert "motion: through, timed from velocity_limit, acceleration_limit, jerk_limit" in res.stdout
+    code, out, err = cli_in_process(monkeypatch, capsys, "validate", example)
+    assert code == 0, err
+    lines = [line for line in out.splitlines() if line.startswith("#   points ")]
+    assert len(lines) == 2 and all("binding" in line for line in lines), out[-2000:]
+    assert "motion: through, timed from velocity_limit, acceleration_limit, jerk_limit" in out
