@@ -74,6 +74,12 @@ def test_exact_peaks_agree_with_dense_sampling():
     t = np.linspace(0.0, times[-1], 1_000_001)
     sampled = [np.linalg.norm(spl(t, d), axis=1).max() for d in (1, 2, 3)]
     np.testing.assert_allclose(spline_peaks(spl), sampled, rtol=1e-8)
+    # two points: the rest-to-rest quintic, whose peaks are closed forms (tasks.waypoints)
+    from tvblf_cli.tasks.waypoints import PEAK_ACC, PEAK_JERK, PEAK_VEL
+
+    D, T = float(np.linalg.norm(np.subtract(PTS[1], PTS[0]))), 0.7
+    np.testing.assert_allclose(spline_peaks(through_spline(np.array([0.0, T]), np.asarray(PTS[:2]))),
+                               [PEAK_VEL * D / T, PEAK_ACC * D / T ** 2, PEAK_JERK * D / T ** 3], rtol=1e-12)
 
 
 def test_derivatives_and_continuous_acceleration():

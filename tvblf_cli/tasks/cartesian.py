@@ -475,8 +475,9 @@ def spline_peaks(spl: Any) -> np.ndarray:
             for c in coeffs:
                 sq = np.polyadd(sq, np.polymul(c[:, i], c[:, i]))
             crit = np.roots(np.polyder(sq)) if len(sq) > 1 else np.zeros(0)
-            u = np.concatenate([[0.0, h], crit[np.abs(crit.imag) < 1e-9 * max(h, 1.0)].real])
-            u = u[(u >= 0.0) & (u <= h)]
+            # every root's real part, not only those np.roots returns real: two close real roots can come back as
+            # a complex pair; an extra point inside the interval is a value the motion takes, so never too high
+            u = np.concatenate([[0.0, h], np.clip(crit.real, 0.0, h)])
             out[order - 1] = max(out[order - 1], float(np.sqrt(max(float(np.polyval(sq, u).max()), 0.0))))
     return out
 
