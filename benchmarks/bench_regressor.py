@@ -71,6 +71,39 @@ def _regressor_own(model, dq, Y, calls):  # type: ignore[no-untyped-def]
 
 
 @njit
+def _products_own(model, dq, theta, s, tau, grad, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        kit.regressor_products_at_kinematics(model, dq, dq, theta, s, tau, grad)
+    return tau[0] + grad[0]
+
+
+@njit
+def _dense_products_own(model, dq, theta, s, Y, tau, grad, calls):  # type: ignore[no-untyped-def]
+    """What slotine_li did before kit.regressor_products: the dense Y, then Y theta and Y^T s."""
+    n, P = Y.shape
+    for _ in range(calls):
+        kit.regressor_at_kinematics(model, dq, dq, Y)
+        for i in range(n):
+            acc = 0.0
+            for c in range(P):
+                acc += Y[i, c] * theta[c]
+            tau[i] = acc
+        for c in range(P):
+            g = 0.0
+            for i in range(n):
+                g += Y[i, c] * s[i]
+            grad[c] = g
+    return tau[0] + grad[0]
+
+
+@njit
+def _products(model, q, dq, theta, s, tau, grad, calls):  # type: ignore[no-untyped-def]
+    for _ in range(calls):
+        kit.regressor_products(model, q, dq, dq, dq, theta, s, tau, grad)
+    return tau[0] + grad[0]
+
+
+@njit
 def _inverse_dynamics(model, q, dq, tau, calls):  # type: ignore[no-untyped-def]
     for _ in range(calls):
         kit.inverse_dynamics(model, q, dq, dq, tau)
@@ -90,13 +123,19 @@ def main() -> None:
     h = cm.handle
     rng = np.random.default_rng(0)
     q, dq = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
-    Y, tau = np.zeros((7, reg.n_parameters(cm.model))), np.zeros(7)
+    P = reg.n_parameters(cm.model)
+    Y, tau = np.zeros((7, P)), np.zeros(7)
+    theta, s = kit.parameters(cm.python) * rng.uniform(0.5, 1.5, P), rng.uniform(-1, 1, 7)
+    tau_p, grad_p, tau_d, grad_d = np.zeros(7), np.zeros(P), np.zeros(7), np.zeros(P)
     # the own-work cases run on the state the shared case leaves (the same q, dq every call)
     cases = {"shared": lambda c: _shared(h, q, dq, c),
              "mj_rne": lambda c: _rne(h, c),
              "regressor_own": lambda c: _regressor_own(h, dq, Y, c),
+             "products_own": lambda c: _products_own(h, dq, theta, s, tau_p, grad_p, c),
+             "dense_products_own": lambda c: _dense_products_own(h, dq, theta, s, Y, tau_d, grad_d, c),
              "inverse_dynamics": lambda c: _inverse_dynamics(h, q, dq, tau, c),
-             "regressor": lambda c: _regressor(h, q, dq, Y, c)}
+             "regressor": lambda c: _regressor(h, q, dq, Y, c),
+             "products": lambda c: _products(h, q, dq, theta, s, tau_p, grad_p, c)}
     for f in cases.values():
         f(10)  # compile
     _shared(h, q, dq, 1)
@@ -104,10 +143,14 @@ def main() -> None:
     kit.regressor(cm.python, q, dq, dq, dq, Y_check)
     _regressor_own(h, dq, Y, 1)
     assert np.array_equal(Y, Y_check)  # the own-work case computes the real thing
+    _products_own(h, dq, theta, s, tau_p, grad_p, 1)
+    Yt, Ys = Y_check @ theta, Y_check.T @ s
+    assert np.abs(tau_p - Yt).max() <= 1e-12 * np.abs(Yt).max()  # the products are Y's, to rounding
+    assert np.abs(grad_p - Ys).max() <= 1e-12 * np.abs(Ys).max()
     times: dict[str, list[float]] = {k: [] for k in cases}
     for _ in range(REPEATS):
         for name, f in cases.items():
-            if name == "mj_rne" or name == "regressor_own":
+            if name in ("mj_rne", "regressor_own", "products_own", "dense_products_own"):
                 _shared(h, q, dq, 1)
             t0 = time.thread_time()
             f(CALLS)
@@ -117,6 +160,11 @@ def main() -> None:
         print(f"{k:18s} {v:7.3f} us per call (median of {REPEATS} x {CALLS}, thread CPU time)")
     print(f"regressor_own / mj_rne          = {med['regressor_own'] / med['mj_rne']:.2f}   (the issue's ratio)")
     print(f"regressor / inverse_dynamics    = {med['regressor'] / med['inverse_dynamics']:.2f}   (as a law calls them)")
+    print(f"products_own / mj_rne           = {med['products_own'] / med['mj_rne']:.2f}   (Y theta and Y^T s in O(n): "
+          "what slotine_li uses)")
+    print(f"dense_products_own / mj_rne     = {med['dense_products_own'] / med['mj_rne']:.2f}   (the same two "
+          "products through the dense Y)")
+    print(f"products / inverse_dynamics     = {med['products'] / med['inverse_dynamics']:.2f}   (as a law calls them)")
 
 
 if __name__ == "__main__":

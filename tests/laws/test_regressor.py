@@ -9,7 +9,8 @@ Checked, on the three built-in arms and on generated MJCF (with a slide joint) a
   computeCoriolisMatrix: a skew-symmetric-compatible C is not unique, so only the property is checked);
 - hand-computed columns of a one-link pendulum;
 - the compiled form gives the same bits as the Python form (that it allocates nothing per step is checked by the
-  contract test through slotine_li, which calls it every step).
+  contract test through slotine_li, which calls kit.regressor_products every step);
+- kit.regressor_products (Y theta and Y^T s in O(n), without Y) against the dense Y's products, 1e-12 of the scale.
 """
 
 from __future__ import annotations
@@ -190,6 +191,49 @@ def test_compiled_form_is_the_python_form(arm):  # type: ignore[no-untyped-def]
         _compiled(cm.handle, q, dq, dqr, ddqr, out, theta)
         assert np.array_equal(out, _Y(cm, q, dq, dqr, ddqr))
         assert np.array_equal(theta, kit.parameters(cm.python))
+
+
+def test_products_are_the_dense_products(arm):  # type: ignore[no-untyped-def]
+    """kit.regressor_products (Y theta and Y^T s in O(n), without Y) against the dense Y's products at random
+    states, random parameter vectors (one, and two at once) and random s: 1e-12 of each product's scale. The two
+    rows of a (2, P) theta give the bits of two single calls."""
+    _, file, cm = arm
+    n, P = file.n, reg.n_parameters(cm.model)
+    rng = np.random.default_rng(11)
+    for q, dq, dqr, ddqr in _states(n, seed=7):
+        Y = _Y(cm, q, dq, dqr, ddqr)
+        theta = kit.parameters(cm.python) * rng.uniform(0.5, 1.5, P) + rng.uniform(-0.1, 0.1, P)
+        thetas = np.vstack([theta, rng.uniform(-1, 1, P)])
+        s = rng.uniform(-1, 1, n)
+        tau, grad = np.zeros((2, n)), np.zeros(P)
+        kit.regressor_products(cm.python, q, dq, dqr, ddqr, thetas, s, tau, grad)
+        for j in range(2):
+            want = Y @ thetas[j]
+            np.testing.assert_allclose(tau[j], want, rtol=0, atol=1e-12 * np.abs(want).max())
+            one, grad_one = np.zeros(n), np.zeros(P)
+            kit.regressor_products(cm.python, q, dq, dqr, ddqr, thetas[j], s, one, grad_one)
+            assert np.array_equal(one, tau[j]) and np.array_equal(grad_one, grad)
+        want = Y.T @ s
+        np.testing.assert_allclose(grad, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+@njit
+def _compiled_products(model, q, dq, dqr, ddqr, theta, s, tau, grad):  # type: ignore[no-untyped-def]
+    kit.regressor_products(model, q, dq, dqr, ddqr, theta, s, tau, grad)
+
+
+def test_compiled_products_are_the_python_products(arm):  # type: ignore[no-untyped-def]
+    _, file, cm = arm
+    n, P = file.n, reg.n_parameters(cm.model)
+    rng = np.random.default_rng(13)
+    for q, dq, dqr, ddqr in _states(n, seed=5, count=2):
+        s = rng.uniform(-1, 1, n)
+        for theta in (rng.uniform(-1, 1, P), rng.uniform(-1, 1, (3, P))):
+            tau, grad = np.zeros(theta.shape[:-1] + (n,)), np.zeros(P)
+            tau_c, grad_c = np.zeros_like(tau), np.zeros_like(grad)
+            kit.regressor_products(cm.python, q, dq, dqr, ddqr, theta, s, tau, grad)
+            _compiled_products(cm.handle, q, dq, dqr, ddqr, theta, s, tau_c, grad_c)
+            assert np.array_equal(tau, tau_c) and np.array_equal(grad, grad_c)
 
 
 def test_refuses_passive_forces_it_cannot_represent(arm) -> None:  # type: ignore[no-untyped-def]

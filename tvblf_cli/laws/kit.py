@@ -37,7 +37,8 @@ from tvblf_cli.laws import kinematics
 from tvblf_cli.laws.kinematics import flange_jacobian, flange_jacobian_dot, flange_jdot_qdot, flange_pose
 
 __all__ = ["PyModel", "gravity", "inverse_dynamics", "bias", "mass_matrix",
-           "flange_pose", "flange_jacobian", "flange_jacobian_dot", "flange_jdot_qdot", "regressor", "parameters"]
+           "flange_pose", "flange_jacobian", "flange_jacobian_dot", "flange_jdot_qdot", "regressor", "regressor_products",
+           "parameters"]
 
 # Extra slots of the compiled model handle's address table, after model_based's I_* slots; the flange's
 # kinematics (laws/kinematics.py) has its block after these.
@@ -143,6 +144,35 @@ def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: 
     mujoco.mj_comVel(model.model, d)
     xpos, xmat, scom, cdof, cdof_dot, cvel = (getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
     reg.compute(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, out)
+
+
+def regressor_products(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: np.ndarray,
+                       theta: np.ndarray, s: np.ndarray, tau_out: np.ndarray, grad_out: np.ndarray) -> None:
+    """tau_out = Y(q, dq, dqr, ddqr) @ theta and grad_out (P,) = Y^T @ s, without forming Y: what an adaptive law
+    of the Slotine-Li family needs (its torque Y a_hat and its adaptation Y^T s), in O(n) (Niemeyer & Slotine 1991;
+    laws/regressor.py products_start, products_torque). theta (P,) gives tau_out (n,); theta (k, P) gives tau_out
+    (k, n), k parameter vectors at one kinematics (e.g. a_hat and a_hat - theta_true). Equal to the dense
+    kit.regressor's products to rounding (~1e-15 of the scale), not bit for bit."""
+    import mujoco
+
+    cache = getattr(model, "_regressor", None)
+    if cache is None:
+        cache = model._regressor = (reg.structure(model.model), np.zeros(reg.work_size(model.n)))
+    d = model.data
+    d.qpos[:] = q
+    d.qvel[:] = dq
+    mujoco.mj_kinematics(model.model, d)
+    mujoco.mj_comPos(model.model, d)
+    mujoco.mj_comVel(model.model, d)
+    xpos, xmat, scom, cdof, cdof_dot, cvel = (getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
+    if theta.ndim == 1:
+        reg.products(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, theta, s, tau_out,
+                     grad_out, False)
+    else:
+        reg.products(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, theta[0], s, tau_out[0],
+                     grad_out, True)
+        for j in range(1, theta.shape[0]):
+            reg.products_torque(cache[0], xmat, cdof, cache[1], dqr, ddqr, theta[j], tau_out[j])
 
 
 def parameters(model: Any) -> np.ndarray:
@@ -261,6 +291,70 @@ def regressor_at_kinematics(model, dqr, ddqr, out):  # type: ignore[no-untyped-d
                 carray(mjc.float_ptr(model.addrs[A_CDOF_DOT]), 6 * n),
                 carray(mjc.float_ptr(model.addrs[A_CVEL]), 6 * nbody),
                 carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.work_size(n)), dqr, ddqr, out)
+
+
+@overload(regressor_products, jit_options={"cache": True})
+def _regressor_products(model, q, dq, dqr, ddqr, theta, s, tau_out, grad_out):  # type: ignore[no-untyped-def]
+    if not _is_handle(model):
+        return None
+    if theta.ndim == 1:
+        def impl(model, q, dq, dqr, ddqr, theta, s, tau_out, grad_out):  # type: ignore[no-untyped-def]
+            _com_kinematics(model, q, dq)
+            regressor_products_at_kinematics(model, dqr, ddqr, theta, s, tau_out, grad_out)
+        return impl
+
+    def impl2(model, q, dq, dqr, ddqr, theta, s, tau_out, grad_out):  # type: ignore[no-untyped-def]
+        _com_kinematics(model, q, dq)
+        _products(model, dqr, ddqr, theta[0], s, tau_out[0], grad_out, True)
+        for j in range(1, theta.shape[0]):
+            _products_torque(model, dqr, ddqr, theta[j], tau_out[j])
+    return impl2
+
+
+@njit(cache=True, inline="always")
+def _com_kinematics(model, q, dq):  # type: ignore[no-untyped-def]
+    """The controller's mjData at (q, dq): mj_kinematics, mj_comPos, mj_comVel (what the regressor reads)."""
+    n = q.shape[0]
+    qpos = carray(mjc.float_ptr(model.addrs[mb.I_QPOS]), n)
+    qvel = carray(mjc.float_ptr(model.addrs[mb.I_QVEL]), n)
+    for i in range(n):
+        qpos[i] = q[i]
+        qvel[i] = dq[i]
+    mjc.call_md(model.fn[mjc.MJ_KINEMATICS], model.mp, model.dp)
+    mjc.call_md(model.fn[mjc.MJ_COMPOS], model.mp, model.dp)
+    mjc.call_md(model.fn[mjc.MJ_COMVEL], model.mp, model.dp)
+
+
+@njit(cache=True, inline="always")
+def _products(model, dqr, ddqr, theta, s, tau, grad, keep):  # type: ignore[no-untyped-def]
+    n = dqr.shape[0]
+    st = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.structure_size(n))
+    nbody = int(st[5])
+    reg.products(st, carray(mjc.float_ptr(model.addrs[A_XPOS]), 3 * nbody),
+                 carray(mjc.float_ptr(model.addrs[A_XMAT]), 9 * nbody),
+                 carray(mjc.float_ptr(model.addrs[A_SUBTREE_COM]), 3 * nbody),
+                 carray(mjc.float_ptr(model.addrs[A_CDOF]), 6 * n),
+                 carray(mjc.float_ptr(model.addrs[A_CDOF_DOT]), 6 * n),
+                 carray(mjc.float_ptr(model.addrs[A_CVEL]), 6 * nbody),
+                 carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.work_size(n)), dqr, ddqr, theta, s, tau, grad,
+                 keep)
+
+
+@njit(cache=True, inline="always")
+def _products_torque(model, dqr, ddqr, theta, tau):  # type: ignore[no-untyped-def]
+    n = dqr.shape[0]
+    st = carray(mjc.float_ptr(model.addrs[A_REG_S]), reg.structure_size(n))
+    nbody = int(st[5])
+    reg.products_torque(st, carray(mjc.float_ptr(model.addrs[A_XMAT]), 9 * nbody),
+                        carray(mjc.float_ptr(model.addrs[A_CDOF]), 6 * n),
+                        carray(mjc.float_ptr(model.addrs[A_REG_WORK]), reg.work_size(n)), dqr, ddqr, theta, tau)
+
+
+@njit(cache=True)
+def regressor_products_at_kinematics(model, dqr, ddqr, theta, s, tau, grad):  # type: ignore[no-untyped-def]
+    """kit.regressor_products' own work (theta (P,)), on the controller's mjData after mj_kinematics, mj_comPos and
+    mj_comVel at (q, dq) (benchmarks/bench_regressor.py times it beside mj_rne's own work)."""
+    _products(model, dqr, ddqr, theta, s, tau, grad, False)
 
 
 @overload(parameters, jit_options={"cache": True})

@@ -117,9 +117,17 @@ def structure_size(n: int) -> int:
     return HEADER + DOF_FIELDS * n + n * n
 
 
+PRODUCT_WORK_PER_DOF = 24
+"""Scratch per dof for :func:`products`: vr, ar, the s-velocity sigma, the subtree's wrench (6 each)."""
+PRODUCT_WORK_PER_LINK = 33
+"""Scratch per link kept by :func:`products` (``keep``) for :func:`products_torque`: v, vr, ar at the body origin (6
+each), the origin's offset d (3), vr's and ar's angular parts in the body frame (3 each), sigma (6)."""
+
+
 @njit(cache=True)
 def work_size(n: int) -> int:
-    return WORK_PER_DOF * n + WORK_EXTRA
+    """Scratch of :func:`compute` and of the products (one array serves both: they never run at once)."""
+    return max(WORK_PER_DOF * n + WORK_EXTRA, (PRODUCT_WORK_PER_DOF + PRODUCT_WORK_PER_LINK) * n)
 
 
 def handle_arrays(model: Any, data: Any) -> list[np.ndarray]:
@@ -347,6 +355,252 @@ def _dot6(work, at, s0, s1, s2, s3, s4, s5):  # type: ignore[no-untyped-def]
     """S . (column at ``at`` of the link's wrenches, rows N_LINK apart)."""
     return (s0 * work[at] + s1 * work[at + N_LINK] + s2 * work[at + 2 * N_LINK] + s3 * work[at + 3 * N_LINK]
             + s4 * work[at + 4 * N_LINK] + s5 * work[at + 5 * N_LINK])
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The products an adaptive law needs, without Y: Y theta and Y^T s in O(n) (Niemeyer & Slotine 1991)
+#
+# Y theta is the two-velocity Newton-Euler pass with the inertias that theta's 10 entries per link make;
+# (Y^T s) for link b's 10 columns is sigma_b . (unit wrench of each column), with sigma_b = sum over the dofs i that
+# move b of S_i s_i (the body's "s-velocity", one more forward cumulative sum), so each entry of Y^T s is a bilinear
+# form of the column's unit inertia: sigma^T I_c ar + sigma^T (v x* I_c vr) = sigma^T I_c ar - (v x sigma)^T I_c vr,
+# and x^T I y = m x_v.y_v + h.(y_v x x_w + x_v x y_w) + x_w^T Ibar y_w for a spatial inertia (m, h, Ibar) at a
+# point. Both are written once per link, not per (dof, link) pair. docs/canon.md section 1 has the cost.
+#
+# Work layout: per dof k at PRODUCT_WORK_PER_DOF k: vr, ar, sigma, then the wrench of k's subtree (6 each); per link
+# (only for products_start + products_torque, several parameter vectors) the motion vectors products_torque reads.
+
+
+@njit(cache=True, inline="always")
+def _forward(st, cdof, cdofdot, work, dqr, ddqr, sv):  # type: ignore[no-untyped-def]
+    """Per dof k (p its parent): vr_k = vr_p + S_k dqr_k, ar_k = ar_p + S_k ddqr_k + (v x S_k) dqr_k (ar_base =
+    (0, -g)), sigma_k = sigma_p + S_k sv_k."""
+    n = int(st[0])
+    D = PRODUCT_WORK_PER_DOF
+    for k in range(n):
+        par = int(st[HEADER + DOF_FIELDS * k + _PARENT])
+        w = D * k
+        c = 6 * k
+        r = dqr[k]
+        a = ddqr[k]
+        z = sv[k]
+        if par >= 0:
+            wp = D * par
+            for t in range(6):
+                S = cdof[c + t]
+                work[w + t] = work[wp + t] + S * r
+                work[w + 6 + t] = work[wp + 6 + t] + S * a + cdofdot[c + t] * r
+                work[w + 12 + t] = work[wp + 12 + t] + S * z
+        else:
+            for t in range(6):
+                S = cdof[c + t]
+                work[w + t] = S * r
+                work[w + 6 + t] = S * a + cdofdot[c + t] * r
+                work[w + 12 + t] = S * z
+            work[w + 9] -= st[2]
+            work[w + 10] -= st[3]
+            work[w + 11] -= st[4]
+
+
+@njit(cache=True, inline="always")
+def _link_gradient(grad, col, ax, mv):  # type: ignore[no-untyped-def]
+    """grad[col:col + 10] = the link's 10 entries of Y^T s, from its motion vectors ``mv`` (:func:`_link_motion`):
+    v = (W, U), vr = (R, V), ar = (B, C), sigma = (Z, X) at the body origin (world orientation), and the body's
+    axes ``ax`` (:func:`_axes`). With u = v x sigma: the mass column is X.C - u_v.V, the first moments' a_x . g
+    with g = C x Z + X x B - (V x u_w + u_v x R), the rotational inertia's the body-frame bilinear forms of (Z, B)
+    minus (u_w, R). Returns vr's and ar's angular parts in the body frame (the link's wrench needs them too)."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = ax
+    (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, _d0, _d1, _d2,
+     Z0, Z1, Z2, X0, X1, X2) = mv
+    u0, u1, u2 = _cross(W0, W1, W2, Z0, Z1, Z2)
+    t0, t1, t2 = _cross(W0, W1, W2, X0, X1, X2)
+    e0, e1, e2 = _cross(U0, U1, U2, Z0, Z1, Z2)
+    v0, v1, v2 = t0 + e0, t1 + e1, t2 + e2
+    grad[col] = X0 * C0 + X1 * C1 + X2 * C2 - (v0 * V0 + v1 * V1 + v2 * V2)
+    g0, g1, g2 = _cross(C0, C1, C2, Z0, Z1, Z2)
+    t0, t1, t2 = _cross(X0, X1, X2, B0, B1, B2)
+    g0, g1, g2 = g0 + t0, g1 + t1, g2 + t2
+    t0, t1, t2 = _cross(V0, V1, V2, u0, u1, u2)
+    g0, g1, g2 = g0 - t0, g1 - t1, g2 - t2
+    t0, t1, t2 = _cross(v0, v1, v2, R0, R1, R2)
+    g0, g1, g2 = g0 - t0, g1 - t1, g2 - t2
+    grad[col + 1] = a00 * g0 + a01 * g1 + a02 * g2
+    grad[col + 2] = a10 * g0 + a11 * g1 + a12 * g2
+    grad[col + 3] = a20 * g0 + a21 * g1 + a22 * g2
+    # body-frame angular parts: sigma (x), ar (y), u (p), vr (r)
+    x0, x1, x2 = a00 * Z0 + a01 * Z1 + a02 * Z2, a10 * Z0 + a11 * Z1 + a12 * Z2, a20 * Z0 + a21 * Z1 + a22 * Z2
+    y0, y1, y2 = a00 * B0 + a01 * B1 + a02 * B2, a10 * B0 + a11 * B1 + a12 * B2, a20 * B0 + a21 * B1 + a22 * B2
+    p0, p1, p2 = a00 * u0 + a01 * u1 + a02 * u2, a10 * u0 + a11 * u1 + a12 * u2, a20 * u0 + a21 * u1 + a22 * u2
+    r0, r1, r2 = a00 * R0 + a01 * R1 + a02 * R2, a10 * R0 + a11 * R1 + a12 * R2, a20 * R0 + a21 * R1 + a22 * R2
+    grad[col + 4] = x0 * y0 - p0 * r0
+    grad[col + 5] = x0 * y1 + x1 * y0 - (p0 * r1 + p1 * r0)
+    grad[col + 6] = x1 * y1 - p1 * r1
+    grad[col + 7] = x0 * y2 + x2 * y0 - (p0 * r2 + p2 * r0)
+    grad[col + 8] = x1 * y2 + x2 * y1 - (p1 * r2 + p2 * r1)
+    grad[col + 9] = x2 * y2 - p2 * r2
+    return r0, r1, r2, y0, y1, y2
+
+
+@njit(cache=True, inline="always")
+def _link_wrench(work, f, theta, col, ax, mv, ry):  # type: ignore[no-untyped-def]
+    """work[f:f + 6] = f_b = I_b ar + v x* (I_b vr) about the com frame's origin (n + d x f), from the link's motion
+    vectors ``mv`` (:func:`_link_motion`) and ``ry`` = (R^T vr_w, R^T ar_w) (:func:`_link_gradient`), I_b the
+    spatial inertia that theta[col:col + 10] makes at the body origin in world orientation: m, h = R h_b and
+    Ibar = R Ibar_b R^T, applied as R (Ibar_b (R^T x))."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = ax
+    (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, d0, d1, d2,
+     _Z0, _Z1, _Z2, _X0, _X1, _X2) = mv
+    r0, r1, r2, y0, y1, y2 = ry
+    mass = theta[col]
+    hx, hy, hz = theta[col + 1], theta[col + 2], theta[col + 3]
+    ixx, ixy, iyy, ixz, iyz, izz = (theta[col + 4], theta[col + 5], theta[col + 6], theta[col + 7],
+                                    theta[col + 8], theta[col + 9])
+    h0, h1, h2 = hx * a00 + hy * a10 + hz * a20, hx * a01 + hy * a11 + hz * a21, hx * a02 + hy * a12 + hz * a22
+    i0, i1, i2 = ixx * r0 + ixy * r1 + ixz * r2, ixy * r0 + iyy * r1 + iyz * r2, ixz * r0 + iyz * r1 + izz * r2
+    j0, j1, j2 = ixx * y0 + ixy * y1 + ixz * y2, ixy * y0 + iyy * y1 + iyz * y2, ixz * y0 + iyz * y1 + izz * y2
+    # I vr = (Ibar R + h x V, m V - h x R), I ar = (Ibar B + h x C, m C - h x B)
+    t0, t1, t2 = _cross(h0, h1, h2, V0, V1, V2)
+    mn0 = i0 * a00 + i1 * a10 + i2 * a20 + t0
+    mn1 = i0 * a01 + i1 * a11 + i2 * a21 + t1
+    mn2 = i0 * a02 + i1 * a12 + i2 * a22 + t2
+    t0, t1, t2 = _cross(h0, h1, h2, R0, R1, R2)
+    mf0, mf1, mf2 = mass * V0 - t0, mass * V1 - t1, mass * V2 - t2
+    t0, t1, t2 = _cross(h0, h1, h2, C0, C1, C2)
+    n0 = j0 * a00 + j1 * a10 + j2 * a20 + t0
+    n1 = j0 * a01 + j1 * a11 + j2 * a21 + t1
+    n2 = j0 * a02 + j1 * a12 + j2 * a22 + t2
+    t0, t1, t2 = _cross(h0, h1, h2, B0, B1, B2)
+    f0, f1, f2 = mass * C0 - t0, mass * C1 - t1, mass * C2 - t2
+    # + v x* (I vr) = (W x mn + U x mf, W x mf)
+    t0, t1, t2 = _cross(W0, W1, W2, mf0, mf1, mf2)
+    f0, f1, f2 = f0 + t0, f1 + t1, f2 + t2
+    t0, t1, t2 = _cross(W0, W1, W2, mn0, mn1, mn2)
+    n0, n1, n2 = n0 + t0, n1 + t1, n2 + t2
+    t0, t1, t2 = _cross(U0, U1, U2, mf0, mf1, mf2)
+    n0, n1, n2 = n0 + t0, n1 + t1, n2 + t2
+    t0, t1, t2 = _cross(d0, d1, d2, f0, f1, f2)  # about the com frame's origin
+    work[f], work[f + 1], work[f + 2] = n0 + t0, n1 + t1, n2 + t2
+    work[f + 3], work[f + 4], work[f + 5] = f0, f1, f2
+
+
+@njit(cache=True, inline="always")
+def _backward(st, cdof, work, theta, dqr, ddqr, tau):  # type: ignore[no-untyped-def]
+    """tau_k = S_k . (the wrench of dof k's subtree) + armature_k ddqr_k + damping_k dqr_k; children have larger
+    indices than their parent (MuJoCo's dof order), so one reverse sweep sums the subtrees."""
+    n = int(st[0])
+    base = N_LINK * int(st[1])
+    D = PRODUCT_WORK_PER_DOF
+    for k in range(n - 1, -1, -1):
+        f = D * k + 18
+        c = 6 * k
+        tau[k] = (cdof[c] * work[f] + cdof[c + 1] * work[f + 1] + cdof[c + 2] * work[f + 2] + cdof[c + 3] * work[f + 3]
+                  + cdof[c + 4] * work[f + 4] + cdof[c + 5] * work[f + 5]
+                  + theta[base + k] * ddqr[k] + theta[base + n + k] * dqr[k])
+        par = int(st[HEADER + DOF_FIELDS * k + _PARENT])
+        if par >= 0:
+            fp = D * par + 18
+            for t in range(6):
+                work[fp + t] += work[f + t]
+
+
+@njit(cache=True, inline="always")
+def _link_motion(st, k, xpos, scom, cvel, work):  # type: ignore[no-untyped-def]
+    """Body b's (dof k is its last) v = (W, U), vr = (R, V), ar = (B, C), the offset d, sigma = (Z, X) (27
+    values, in this order), moved from the com frame's origin to the body origin (the linear parts change by
+    omega x d, d = origin - com frame's origin)."""
+    o = HEADER + DOF_FIELDS * k
+    b = int(st[o + _BODY])
+    rt = int(st[o + _ROOT])
+    w = PRODUCT_WORK_PER_DOF * k
+    d0, d1, d2 = xpos[3 * b] - scom[3 * rt], xpos[3 * b + 1] - scom[3 * rt + 1], xpos[3 * b + 2] - scom[3 * rt + 2]
+    W0, W1, W2 = cvel[6 * b], cvel[6 * b + 1], cvel[6 * b + 2]
+    R0, R1, R2 = work[w], work[w + 1], work[w + 2]
+    B0, B1, B2 = work[w + 6], work[w + 7], work[w + 8]
+    Z0, Z1, Z2 = work[w + 12], work[w + 13], work[w + 14]
+    t0, t1, t2 = _cross(W0, W1, W2, d0, d1, d2)
+    U0, U1, U2 = cvel[6 * b + 3] + t0, cvel[6 * b + 4] + t1, cvel[6 * b + 5] + t2
+    t0, t1, t2 = _cross(R0, R1, R2, d0, d1, d2)
+    V0, V1, V2 = work[w + 3] + t0, work[w + 4] + t1, work[w + 5] + t2
+    t0, t1, t2 = _cross(B0, B1, B2, d0, d1, d2)
+    C0, C1, C2 = work[w + 9] + t0, work[w + 10] + t1, work[w + 11] + t2
+    t0, t1, t2 = _cross(Z0, Z1, Z2, d0, d1, d2)
+    X0, X1, X2 = work[w + 15] + t0, work[w + 16] + t1, work[w + 17] + t2
+    return (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, d0, d1, d2,
+            Z0, Z1, Z2, X0, X1, X2)
+
+
+@njit(cache=True, inline="always")
+def _axes(xmat, b):  # type: ignore[no-untyped-def]
+    """Body b's axes x, y, z in world components (the columns of xmat)."""
+    m = 9 * b
+    return (xmat[m], xmat[m + 3], xmat[m + 6], xmat[m + 1], xmat[m + 4], xmat[m + 7],
+            xmat[m + 2], xmat[m + 5], xmat[m + 8])
+
+
+@njit(cache=True, inline="always")
+def _joint_gradient(st, dqr, ddqr, sv, grad):  # type: ignore[no-untyped-def]
+    """The armature (column ddqr_i) and damping (column dqr_i) entries of Y^T s."""
+    n = int(st[0])
+    base = N_LINK * int(st[1])
+    for i in range(n):
+        grad[base + i] = ddqr[i] * sv[i]
+        grad[base + n + i] = dqr[i] * sv[i]
+
+
+@njit(cache=True, inline="always")
+def products(st, xpos, xmat, scom, cdof, cdofdot, cvel, work, dqr, ddqr, theta, sv, tau,  # type: ignore[no-untyped-def]
+             grad, keep):
+    """tau (n,) = Y(q, dq, dqr, ddqr) theta and grad (P,) = Y^T sv in one pass, without Y, from mjData's arrays
+    after mj_kinematics, mj_comPos and mj_comVel at (q, dq) (DATA_FIELDS, flat, as :func:`compute`). ``work`` has
+    work_size(n) entries; with ``keep`` each link's motion vectors stay in it for :func:`products_torque` (more
+    parameter vectors at the same state). No allocation. Equal to the dense products to rounding, not bit for
+    bit."""
+    n = int(st[0])
+    _forward(st, cdof, cdofdot, work, dqr, ddqr, sv)
+    for k in range(n):
+        o = HEADER + DOF_FIELDS * k
+        lk = int(st[o + _LINK])
+        f = PRODUCT_WORK_PER_DOF * k + 18
+        if lk < 0:
+            for t in range(6):
+                work[f + t] = 0.0
+            continue
+        mv = _link_motion(st, k, xpos, scom, cvel, work)
+        ax = _axes(xmat, int(st[o + _BODY]))
+        ry = _link_gradient(grad, N_LINK * lk, ax, mv)
+        _link_wrench(work, f, theta, N_LINK * lk, ax, mv, ry)
+        if keep:
+            lw = PRODUCT_WORK_PER_DOF * n + PRODUCT_WORK_PER_LINK * lk
+            (work[lw], work[lw + 1], work[lw + 2], work[lw + 3], work[lw + 4], work[lw + 5], work[lw + 6],
+             work[lw + 7], work[lw + 8], work[lw + 9], work[lw + 10], work[lw + 11], work[lw + 12], work[lw + 13],
+             work[lw + 14], work[lw + 15], work[lw + 16], work[lw + 17], work[lw + 18], work[lw + 19],
+             work[lw + 20], _z0, _z1, _z2, _x0, _x1, _x2) = mv
+            work[lw + 27], work[lw + 28], work[lw + 29], work[lw + 30], work[lw + 31], work[lw + 32] = ry
+    _backward(st, cdof, work, theta, dqr, ddqr, tau)
+    _joint_gradient(st, dqr, ddqr, sv, grad)
+
+
+@njit(cache=True)
+def products_torque(st, xmat, cdof, work, dqr, ddqr, theta, tau):  # type: ignore[no-untyped-def]
+    """tau (n,) = Y(q, dq, dqr, ddqr) theta after :func:`products` with ``keep`` at the same state (its motion
+    vectors in ``work``): bit for bit :func:`products`' tau for the same theta."""
+    n = int(st[0])
+    for k in range(n):
+        o = HEADER + DOF_FIELDS * k
+        lk = int(st[o + _LINK])
+        f = PRODUCT_WORK_PER_DOF * k + 18
+        if lk < 0:
+            for t in range(6):
+                work[f + t] = 0.0
+            continue
+        lw = PRODUCT_WORK_PER_DOF * n + PRODUCT_WORK_PER_LINK * lk
+        w = work
+        mv = (w[lw], w[lw + 1], w[lw + 2], w[lw + 3], w[lw + 4], w[lw + 5], w[lw + 6], w[lw + 7], w[lw + 8],
+              w[lw + 9], w[lw + 10], w[lw + 11], w[lw + 12], w[lw + 13], w[lw + 14], w[lw + 15], w[lw + 16],
+              w[lw + 17], w[lw + 18], w[lw + 19], w[lw + 20], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        ry = (w[lw + 27], w[lw + 28], w[lw + 29], w[lw + 30], w[lw + 31], w[lw + 32])
+        _link_wrench(work, f, theta, N_LINK * lk, _axes(xmat, int(st[o + _BODY])), mv, ry)
+    _backward(st, cdof, work, theta, dqr, ddqr, tau)
 
 
 IDENTIFIABLE_RTOL = 1e-9

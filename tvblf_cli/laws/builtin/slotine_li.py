@@ -4,9 +4,10 @@
     tau  = Y(q, dq, dqr, ddqr) a_hat - kd s
     da_hat/dt = -Gamma (Y^T s + sigma (a_hat - a_0))                     (sigma = 0 unless robust: sigma)
 
-Y is the regressor of the controller's model (kit.regressor, laws/regressor.py: 10 inertial parameters per link,
-armature and viscous damping per joint, Y a = M ddqr + C dqr + G + D dqr with dM/dt - 2C skew), computed inside the
-compiled loop at every update. With V = 1/2 s^T M s + 1/2 a~^T Gamma^-1 a~ the skew property gives
+Y is the regressor of the controller's model (laws/regressor.py: 10 inertial parameters per link, armature and
+viscous damping per joint, Y a = M ddqr + C dqr + G + D dqr with dM/dt - 2C skew). The law needs only the products
+Y a_hat and Y^T s, never Y itself: kit.regressor_products computes them inside the compiled loop at every update in
+O(n) (Niemeyer & Slotine 1991), equal to the dense kit.regressor's products to rounding (~1e-15 of the scale). With V = 1/2 s^T M s + 1/2 a~^T Gamma^-1 a~ the skew property gives
 dV/dt = -s^T (kd + D) s <= 0 (without sigma): s -> 0 and so e -> 0 whatever the parameters, while a_hat converges
 only in the directions the trajectory excites (the identifiable combinations: docs/canon.md).
 
@@ -154,15 +155,18 @@ def theta_hat(log: Any) -> np.ndarray:
 
 
 def init(n: int, model: Any) -> dict[str, np.ndarray]:
-    """a: the estimate (starts at the model's parameters); Y and r: scratch for the regressor and the rates."""
+    """a: the estimate (starts at the model's parameters); T, U, g, r: scratch for the products' parameter rows
+    (a_hat, a_hat - theta), their torques, Y^T s and the rates."""
     a0 = kit.parameters(model)
-    return {"a": a0.copy(), "Y": np.zeros((n, a0.size)), "r": np.zeros((3, n))}
+    return {"a": a0.copy(), "T": np.zeros((2, a0.size)), "U": np.zeros((2, n)), "g": np.zeros(a0.size),
+            "r": np.zeros((3, n))}
 
 
 @njit(cache=True, inline="always")
-def compute(P, G, a0, theta, lo, hi, C, a, Y, r, dt, q, dq, qd, dqd, ddqd, model, tau, nhat,
+def compute(P, G, a0, theta, lo, hi, C, a, T, U, g, r, dt, q, dq, qd, dqd, ddqd, model, tau, nhat,
             aux):  # type: ignore[no-untyped-def]
-    """The compiled law (see the module docstring); updates ``a`` in place. r[0] = dqr, r[1] = ddqr, r[2] = s."""
+    """The compiled law (see the module docstring); updates ``a`` in place. r[0] = dqr, r[1] = ddqr, r[2] = s.
+    Y itself is never formed: kit.regressor_products gives Y a_hat, Y (a_hat - theta) and Y^T s in O(n)."""
     n = q.shape[0]
     m = a.shape[0]
     for i in range(n):
@@ -172,23 +176,18 @@ def compute(P, G, a0, theta, lo, hi, C, a, Y, r, dt, q, dq, qd, dqd, ddqd, model
         r[0, i] = dqd[i] - lam * e
         r[1, i] = ddqd[i] - lam * de
         r[2, i] = de + lam * e
-    kit.regressor(model, q, dq, r[0], r[1], Y)
+    for c in range(m):
+        T[0, c] = a[c]
+        T[1, c] = a[c] - theta[c]
+    kit.regressor_products(model, q, dq, r[0], r[1], T, r[2], U, g)
     for i in range(n):
-        acc = 0.0
-        err = 0.0
-        for c in range(m):
-            acc += Y[i, c] * a[c]
-            err += Y[i, c] * (a[c] - theta[c])
-        tau[i] = acc - P[_KD, i] * r[2, i]
+        tau[i] = U[0, i] - P[_KD, i] * r[2, i]
         nhat[i] = np.nan
         aux[0, i] = r[2, i]
-        aux[3, i] = err
+        aux[3, i] = U[1, i]
     sigma = C[_SIGMA] if C[_ROBUST] == 1.0 else 0.0
     for c in range(m):
-        g = 0.0
-        for i in range(n):
-            g += Y[i, c] * r[2, i]
-        a[c] -= dt * G[c] * (g + sigma * (a[c] - a0[c]))
+        a[c] -= dt * G[c] * (g[c] + sigma * (a[c] - a0[c]))
         if C[_ROBUST] == 2.0:
             if a[c] < lo[c]:
                 a[c] = lo[c]
@@ -218,5 +217,5 @@ def compute(P, G, a0, theta, lo, hi, C, a, Y, r, dt, q, dq, qd, dqd, ddqd, model
 
 @njit(cache=True, inline="always")
 def control(dt, q, dq, qd, dqd, ddqd, params, state, model, tau, n_hat, aux):  # type: ignore[no-untyped-def]
-    compute(params.P, params.G, params.a0, params.theta, params.lo, params.hi, params.C, state.a, state.Y,
-            state.r, dt, q, dq, qd, dqd, ddqd, model, tau, n_hat, aux)
+    compute(params.P, params.G, params.a0, params.theta, params.lo, params.hi, params.C, state.a, state.T,
+            state.U, state.g, state.r, dt, q, dq, qd, dqd, ddqd, model, tau, n_hat, aux)
