@@ -125,6 +125,26 @@ def test_iiwa_line_rest_to_rest_and_held(tmp_path):
     assert np.abs(dq0[after]).max() < 1e-12 and np.abs(dq0[0]).max() < 1e-12
 
 
+def test_every_caller_shares_the_one_packed_joint_reference(tmp_path):
+    """packed() hands out the conversion's own array, not a copy per call (an hour's table is 35 MB; a run packs
+    it ~12 times before the loop): safe because the evaluator writes only its segment hint there and no answer
+    depends on it (tests/tasks/test_ppoly.py); the plant and the checks before the run read the same array."""
+    from tvblf_cli.sim.driver import build_plant
+
+    traj = {"kind": "cartesian", "posture": IIWA,
+            "path": {"kind": "line", "start": [0.6, -0.1, 0.5], "end": [0.55, 0.15, 0.7], "duration": 0.4}}
+    loaded = _load(tmp_path, traj, model="iiwa14", duration=0.5)
+    spec = loaded.scenario.trajectory
+    _, P = spec.packed(7)
+    assert spec.packed(7)[1] is P and reference.pack(spec, 7)[1] is P
+    times = ik.control_instants(loaded.scenario)
+    first = reference.sample(spec, times, 7)
+    P[1, 0] = 3.0  # a stale hint left by another caller: the same answers
+    again = reference.sample(spec, times[::-1], 7)
+    assert all(np.array_equal(a, b[::-1]) for a, b in zip(first, again))
+    assert build_plant(loaded.scenario, loaded.arm).ref_P is P
+
+
 def test_waypoints_with_orientations(tmp_path):
     traj = {"kind": "cartesian", "posture": IIWA,
             "path": {"kind": "waypoints", "points": [[0.6, 0.0, 0.55], [0.6, 0.15, 0.6], [0.5, 0.1, 0.5]],

@@ -77,6 +77,19 @@ def test_holds_at_rest_outside_the_knots_and_the_hint_does_not_change_answers():
         np.testing.assert_array_equal(a[shuffled], b)
 
 
+def test_packing_a_block_at_a_time_gives_the_whole_table_s_coefficients():
+    """pack writes the coefficients into the table a block of segments at a time (temporaries a few MB for any
+    length): the table is bit for bit the coefficients of all segments at once, across block edges."""
+    rng = np.random.default_rng(5)
+    S = 2 * ppoly.PACK_BLOCK + 3
+    t = np.cumsum(rng.uniform(0.001, 0.05, S + 1))
+    seg = ppoly.build(t, *(rng.normal(size=(S + 1, 3)) for _ in range(3)))
+    P = ppoly.pack(seg)
+    whole = ppoly.coefficients(seg)
+    assert whole.shape == (S, 6, 3)
+    assert np.array_equal(P[ppoly.HEADER + S + 4:], whole.reshape(6 * S, 3))
+
+
 def test_periodic_repeat_then_hold():
     t = np.array([0.0, 1.0, 2.0])
     q = np.array([[0.0], [1.0], [0.0]])

@@ -337,14 +337,18 @@ class CartesianSpec(StrictModel):
     """That conversion's :class:`tvblf_cli.tasks.ik.IKResult` and cache key."""
 
     def packed(self, n: int) -> tuple[int, np.ndarray]:
-        """The joint reference as the loop's (kind code, P); a fresh copy (the evaluator writes its segment hint)."""
+        """The joint reference as the loop's (kind code, P): the one packed array, shared by every caller, not a
+        copy. The evaluator writes only its segment hint (P[1, 0]) there, and no answer depends on the hint
+        (tasks/ppoly.py: _segment), so the plant, the checks before the run and the cached conversion can share
+        it: a copy per call was the table's size again (35 MB for an hour at 40 ms knots) for each of the ~12
+        calls before a run."""
         if self._joint is None:
             raise ValueError("trajectory: a Cartesian path becomes a joint reference when the scenario is fitted "
                              "to its arm (tvblf_cli.scenario.fit_arm); this one was not, so it cannot be sampled "
                              "yet (e.g. by an orbit layout of network centres, which needs a joint reference)")
         if self._joint.shape[1] != n:
             raise ValueError(f"trajectory: the Cartesian path was converted for {self._joint.shape[1]} joints, not {n}")
-        return PPOLY, self._joint.copy()
+        return PPOLY, self._joint
 
     def period(self, n: int) -> float | None:
         """None: the joint motion of a repeated path need not repeat (the null-space motion drifts)."""

@@ -504,7 +504,6 @@ def check_at_instants(spec: CartesianSpec, scenario: Any, arm: Any, P: np.ndarra
     model, _ = build_mujoco(scenario.robot, arm=arm)
     fk = FlangeKinematics(model, arm.n)
     count, period = instant_count(scenario)
-    P = P.copy()
     worst_pos = worst_rot = 0.0
     for a in range(0, count, CHECK_BLOCK):
         t = np.arange(a, min(count, a + CHECK_BLOCK)) * period

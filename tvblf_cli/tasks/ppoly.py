@@ -113,14 +113,21 @@ def build(times: np.ndarray, q: np.ndarray, dq: np.ndarray | None = None, ddq: n
                     np.ascontiguousarray(DDQ, dtype=np.float64))
 
 
-def coefficients(seg: Segments) -> np.ndarray:
-    """(S, 6, n) power-basis coefficients of the quintic Hermite segments in the local time u = t - t_j."""
-    h = np.diff(seg.times)[:, None]
-    p0, p1 = seg.q[:-1], seg.q[1:]
-    v0, v1 = seg.dq[:-1], seg.dq[1:]
-    a0, a1 = seg.ddq[:-1], seg.ddq[1:]
+PACK_BLOCK = 4096
+"""Segments whose coefficients :func:`pack` computes at a time: the temporaries stay a few MB, not several copies
+of the table (an hour of a Cartesian path at 40 ms knots: 90 000 segments, a 35 MB table)."""
+
+
+def coefficients(seg: Segments, start: int = 0, stop: int | None = None, out: np.ndarray | None = None) -> np.ndarray:
+    """(S, 6, n) power-basis coefficients of the quintic Hermite segments in the local time u = t - t_j; segments
+    ``start .. stop - 1`` only (into ``out`` when given: each segment's values are its own, whatever the block)."""
+    stop = seg.times.shape[0] - 1 if stop is None else stop
+    h = np.diff(seg.times[start:stop + 1])[:, None]
+    p0, p1 = seg.q[start:stop], seg.q[start + 1:stop + 1]
+    v0, v1 = seg.dq[start:stop], seg.dq[start + 1:stop + 1]
+    a0, a1 = seg.ddq[start:stop], seg.ddq[start + 1:stop + 1]
     d = p1 - p0
-    c = np.empty((h.shape[0], 6, seg.n))
+    c = np.empty((h.shape[0], 6, seg.n)) if out is None else out
     c[:, 0] = p0
     c[:, 1] = v0
     c[:, 2] = 0.5 * a0
@@ -145,7 +152,9 @@ def pack(seg: Segments, period: float = 0.0, plays: float = 1.0) -> np.ndarray:
     P[end] = seg.q[-1]
     P[end + 1] = seg.dq[-1]
     P[end + 2] = seg.ddq[-1]
-    P[end + 3:] = coefficients(seg).reshape(6 * S, n)
+    body = P[end + 3:].reshape(S, 6, n)  # a view: the coefficients are written in place, a block at a time
+    for j in range(0, S, PACK_BLOCK):
+        coefficients(seg, j, min(S, j + PACK_BLOCK), out=body[j:j + PACK_BLOCK])
     return P
 
 
