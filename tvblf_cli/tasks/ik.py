@@ -430,7 +430,7 @@ KNOT_SPACING = 0.04
 """Widest spacing (s) of the joint reference's knots ``knot_every: null`` (the default) tries first: the quintic
 Hermite between knots with exact q, dq, ddq is within O(h^6) of the motion, so a smooth path holds the flange far
 inside :data:`CONSISTENCY` at every control instant with knots tens of milliseconds apart (docs/tasks.md: the
-memory and IK time shrink by the same factor); where it does not (the jerk jumps of a spline through waypoints), the
+memory and IK time shrink by the same factor); where it does not (a jerk jump between knots: where a path stops), the
 spacing is halved until it does, down to every control instant."""
 CONSISTENCY = 1e-7
 """Largest FK error (m, rad) of the interpolated joint reference at any control instant that the automatic knot
