@@ -160,6 +160,79 @@ def test_repeat_of_a_closed_through_path_is_smooth_across_plays():
     np.testing.assert_allclose(b.x[1], b.x[0], atol=1e-14)
 
 
+ORI = [[0.0, 2.5, 0.0], [0.15, 2.4, 0.1], [-0.1, 2.6, -0.1], [0.2, 2.3, 0.3], [0.0, 2.5, 0.2], [0.1, 2.45, 0.0]]
+
+
+@pytest.mark.parametrize("rotations", [ORI[:4], [[0.0, 0.0, 0.0], [0.0, 0.0, 2e-3], [1e-3, 0.0, 3e-3], [0.0, 0.0, 0.0]]])
+def test_rotation_spline_is_exact(rotations):
+    """R(t) = R_a Exp(phi(t)) through the orientations: R equals each at its time (1e-15), rests at both ends, w is
+    the rate of R (Log(R(t+h) R(t-h)^T) / 2h, h = 1e-5) and dw the rate of w (central differences), also for
+    rotations of a few mrad, where the left Jacobian's coefficients come from their series."""
+    from tvblf_cli.tasks.cartesian import _log3, rotation
+    from tvblf_cli.tasks.through import RotationSpline
+
+    Rs = [rotation(o) for o in rotations]
+    times = np.array([0.0, 0.4, 0.9, 1.3])
+    spline = RotationSpline(times, Rs)
+    R, w, dw = spline(times)
+    assert max(np.abs(R[k] - Rs[k]).max() for k in range(4)) < 1e-15
+    assert np.abs(w[[0, -1]]).max() == 0.0 and np.abs(dw[[0, -1]]).max() == 0.0
+    t, h = np.linspace(0.05, 1.25, 61), 1e-5
+    (Rp, wp, _), (Rm, wm, _), (_, w, dw) = spline(t + h), spline(t - h), spline(t)
+    rate = np.array([_log3(Rp[k] @ Rm[k].T) for k in range(len(t))]) / (2 * h)
+    np.testing.assert_allclose(rate, w, rtol=0, atol=1e-8 * max(1e-3, np.abs(w).max()))
+    np.testing.assert_allclose((wp - wm) / (2 * h), dw, rtol=0, atol=1e-7 * max(1e-3, np.abs(dw).max()))
+
+
+def test_rotation_spline_follows_a_turn_of_more_than_pi():
+    """Orientations 0, 2 and 4 rad about z: the third is Log'd to -2.28 rad, but the spline takes the turn on (the
+    representative nearest the previous one): w_z > 0 throughout, and R is each orientation at its time."""
+    from tvblf_cli.tasks.cartesian import rotation
+    from tvblf_cli.tasks.through import RotationSpline
+
+    Rs = [rotation([0.0, 0.0, y]) for y in (0.0, 2.0, 4.0)]
+    spline = RotationSpline(np.array([0.0, 1.0, 2.0]), Rs)
+    np.testing.assert_allclose(spline.phis[:, 2], [0.0, 2.0, 4.0], atol=1e-12)
+    R, w, _ = spline(np.linspace(0.01, 1.99, 199))
+    assert w[:, 2].min() > 0.0
+    np.testing.assert_allclose(spline(np.array([2.0]))[0][0], Rs[2], atol=1e-14)
+
+
+@pytest.mark.parametrize("limits", [
+    {"angular_velocity_limit": 0.5},
+    {"angular_acceleration_limit": 2.0},
+    {"angular_jerk_limit": 20.0},
+    {"velocity_limit": 0.3, "angular_velocity_limit": 0.8, "angular_acceleration_limit": 3.0},
+])
+def test_angular_limits_are_met_and_the_binding_one_is_reached(limits):
+    """With orientations the angular limits bound |w|, |dw| and the angular jerk along the rotation spline: on a
+    grid of 400 001 instants none is exceeded (1e-7: the peak search refines to ~1e-9) and the binding one is
+    reached (1e-6; the angular jerk's one-sided difference 1e-3)."""
+    path = _through(points=PTS[:5], orientations=ORI[:5], **limits)
+    sch = path.schedule()
+    t = np.linspace(0.0, sch.period, 400_001)
+    p = sample_path(CartesianSpec(path=path), t, None, 7)
+    got = {"velocity_limit": np.linalg.norm(p.dx, axis=1).max(),
+           "angular_velocity_limit": np.linalg.norm(p.w, axis=1).max(),
+           "angular_acceleration_limit": np.linalg.norm(p.dw, axis=1).max(),
+           "angular_jerk_limit": (np.linalg.norm(np.diff(p.dw, axis=0), axis=1) / (t[1] - t[0])).max()}
+    for key, lim in limits.items():
+        assert got[key] <= lim * (1 + 1e-7), key
+    binding = max(limits, key=lambda k: got[k] / limits[k])
+    assert got[binding] / limits[binding] == pytest.approx(1.0, abs=1e-3 if "jerk" in binding else 1e-6)
+
+
+def test_iiwa_through_path_with_orientations_through_the_ik(tmp_path):
+    """Orientations at the via points, a spline through them timed from linear and angular limits with a dwell:
+    FK of the IK's reference is on the path (position and orientation) at every control instant."""
+    traj = {"kind": "cartesian", "posture": IIWA,
+            "path": {"kind": "waypoints", "points": PTS[:4], "orientations": ORI[:4], "motion": "through",
+                     "velocity_limit": 0.4, "angular_velocity_limit": 1.0, "dwell": [0.0, 0.2, 0.0, 0.0]}}
+    sch = WaypointsPath(**traj["path"]).schedule()
+    loaded = _load(tmp_path, traj, model="iiwa14", duration=float(sch.period) + 0.1)
+    _check_consistent(loaded)
+
+
 def test_iiwa_through_path_from_limits_with_a_dwell_through_the_ik(tmp_path):
     """Timed from the flange's limits with a dwell: the IK's joint reference is on the path at every control
     instant (FK on the plant's MuJoCo model, 1e-6 m and rad), its derivatives are those of q, inside the ranges,
@@ -184,7 +257,7 @@ def test_iiwa_through_path_from_limits_with_a_dwell_through_the_ik(tmp_path):
     ({"velocity_limit": 0.0}, "greater than 0"),
     ({"jerk_limit": -2.0}, "greater than 0"),
     ({"angular_velocity_limit": 1.0}, "angular limits need orientations"),
-    ({"velocity_limit": 0.1, "orientations": [[0.0, 2.5, 0.0]] * 6}, "orientations need motion: rest"),
+    ({"velocity_limit": 0.1, "orientations": [[0.0, 2.5, 0.0]] * 5}, "give one per point"),
     ({"times": [0.0, 0.3, 0.6, 0.9, 1.2, 1.5], "dwell": [0.0, 0.0, 0.4, 0.0, 0.0, 0.0]}, "leaves no time"),
     ({"points": PTS[:2] + PTS[1:], "velocity_limit": 0.1}, "are the same"),
     ({"velocity_limit": 0.1, "loop": True}, "closed path"),

@@ -91,7 +91,8 @@ def test_iiwa_waypoints_timed_from_limits_through_the_ik(tmp_path):
 @pytest.mark.parametrize("kw,words", [
     ({"times": [0.0, 0.3, 0.6], "velocity_limit": 0.1}, "not both"),
     ({}, "give times"),
-    ({"velocity_limit": 0.1, "motion": "through", "orientations": [[0.0, 2.5, 0.0]] * 3}, "need motion: rest"),
+    ({"velocity_limit": 0.1, "orientations": [[0.0, 2.5, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 2.5, 0.0]]},
+     "zero quaternion"),
     ({"angular_velocity_limit": 1.0}, "angular limits need orientations"),
     ({"times": [0.0, 0.3, 0.6], "dwell": [0.0, 0.4, 0.0]}, "leaves no time"),
     ({"times": [0.0, 0.3, 0.6], "repeat": 2}, "closed path"),

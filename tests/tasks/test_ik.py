@@ -255,7 +255,7 @@ def test_range_violation_names_the_joint(tmp_path):
     ({"kind": "waypoints", "points": [[0.6, 0, 0.5], [0.6, 0.1, 0.5]], "times": [0.5, 1.0]}, "t = 0"),
     ({"kind": "waypoints", "points": [[0.6, 0, 0.5], [0.6, 0.1]], "times": [0.0, 1.0]}, "points"),
     ({"kind": "waypoints", "points": [[0.6, 0, 0.5], [0.6, 0.1, 0.5]], "times": [0.0, 1.0], "motion": "through",
-      "orientations": [[0, 0, 0], [0, 0, 0]]}, "motion: rest"),
+      "orientations": [[0, 0, 0]]}, "give one per point"),
     ({"kind": "circle", "center": [0.5, 0, 0.5], "radius": 0.1, "normal": [0, 0, 0], "period": 1.0}, "non-zero"),
     ({"kind": "circle", "center": [0.5, 0, 0.5], "radius": -0.1, "period": 1.0}, "radius"),
     ({"kind": "line", "start": [0.5, 0, 0.5], "end": [0.5, 0, 0.6], "duration": 0.0}, "duration"),

@@ -15,9 +15,10 @@ Paths:
 * ``waypoints``: positions with ``times`` (first 0) or timed from the flange's limits, rest-to-rest straight
   segments with the quintic time scaling (``motion: rest``, the default), or the minimum-jerk spline through them
   (``motion: through``: the complete quintic spline, velocity and acceleration zero where the flange stops -- the
-  first and last point and every point with a dwell --, :func:`through_spline`); optional ``orientations`` per
+  first and last point and every point with a dwell --, tasks/through.py); optional ``orientations`` per
   point (quaternion w, x, y, z or roll-pitch-yaw), interpolated along each rest-to-rest segment on the geodesic
-  (slerp) with the same time scaling.
+  (slerp) with the same time scaling, or (``motion: through``) by the same spline in the rotation's exponential
+  coordinates about the piece's first orientation.
 
 ``orientation``: ``fixed`` (the default on arms with six joints or more: the flange keeps the orientation it has at
 the IK posture), ``free`` (position only; the default on arms with fewer joints, which cannot hold an orientation
@@ -34,6 +35,7 @@ from pydantic import Field, PrivateAttr, model_validator
 
 from tvblf_cli.scenario.types import JointVector, StrictModel
 from tvblf_cli.tasks import ppoly
+from tvblf_cli.tasks.through import RotationSpline, spline_peaks, through_spline, through_stretch
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PPOLY = ppoly.KIND
@@ -91,14 +93,15 @@ class WaypointsPath(StrictModel):
         "each point with a dwell")
     orientations: Optional[list[Orientation4]] = Field(
         default=None, description="Flange orientation at each point: a quaternion [w, x, y, z] or roll-pitch-yaw "
-        "[r, p, y] (rad, world frame); slerped along each segment (motion: rest only)")
+        "[r, p, y] (rad, world frame); slerped along each segment (motion: rest), or a minimum-jerk rotation "
+        "spline through them (motion: through)")
     velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange speed limit (m/s) the timing "
                                                "respects along the path (without times): each straight segment's "
                                                "peak (motion: rest), the spline's peak (motion: through)")
     acceleration_limit: Optional[PosFloat] = Field(default=None, description="Flange acceleration limit (m/s^2)")
     jerk_limit: Optional[PosFloat] = Field(default=None, description="Flange jerk limit (m/s^3)")
     angular_velocity_limit: Optional[PosFloat] = Field(default=None, description="Flange angular speed limit "
-                                                       "(rad/s) of the slerp (with orientations)")
+                                                       "(rad/s) of the rotation between orientations (slerp or spline)")
     angular_acceleration_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^2)")
     angular_jerk_limit: Optional[PosFloat] = Field(default=None, description="(rad/s^3)")
     dwell: Union[float, list[float]] = Field(default=0.0, description="Hold time at each point after arriving (s): "
@@ -135,8 +138,6 @@ class WaypointsPath(StrictModel):
             if len(self.orientations) != K:
                 raise ValueError(f"orientations has {len(self.orientations)} entries for {K} "
                                  "points; give one per point")
-            if self.motion != "rest":
-                raise ValueError("orientations need motion: rest (orientation is slerped along rest-to-rest segments)")
             for i, o in enumerate(self.orientations):
                 if len(o) == 4 and float(np.linalg.norm(o)) < 1e-9:
                     raise ValueError(f"orientations[{i}] is a zero quaternion")
@@ -203,18 +204,23 @@ class WaypointsPath(StrictModel):
         if self.motion != "through":
             return lines
         P = np.asarray(self.points, dtype=np.float64)
-        initial = self._rest_to_rest_moves(P, None) if self.times is None else None
+        Rs = [rotation(o) for o in self.orientations] if self.orientations is not None else None
+        initial = self._rest_to_rest_moves(P, Rs) if self.times is None else None
         stops = self._stops()
-        limits = self._limits()[:3]
+        limits = self._limits()
+        names = ["peak speed", "acceleration", "jerk", "angular speed", "angular acceleration", "angular jerk"]
+        units = ["m/s", "m/s^2", "m/s^3", "rad/s", "rad/s^2", "rad/s^3"]
         for (a, b), (ka, kb) in zip(sch.pieces, zip(stops[:-1], stops[1:])):
-            peaks = spline_peaks(through_spline(sch.times[a:b + 1], sch.points[a:b + 1]))
+            peaks = list(spline_peaks(through_spline(sch.times[a:b + 1], sch.points[a:b + 1])))
+            if sch.rotations is not None:
+                peaks += list(RotationSpline(sch.times[a:b + 1], sch.rotations[a:b + 1]).peaks())
             text = []
-            for value, unit, lim in zip(peaks, ("m/s", "m/s^2", "m/s^3"), limits):
-                text.append(f"{value:.4g} {unit}" + ("" if lim is None else f" (limit {lim:g}"
-                                                      + (", binding)" if value >= lim * (1 - 1e-9) else ")")))
+            for name, value, unit, lim in zip(names, peaks, units, limits):
+                text.append(f"{name} {value:.4g} {unit}" + ("" if lim is None else f" (limit {lim:g}"
+                                                            + (", binding)" if value >= lim * (1 - 1e-6) else ")")))
             stretch = "" if initial is None else (
                 f"; {(sch.times[b] - sch.times[a]) / initial[ka:kb].sum():.4g} x its rest-to-rest durations")
-            lines.append(f"  points {ka}-{kb}: peak speed {text[0]}, acceleration {text[1]}, jerk {text[2]}{stretch}")
+            lines.append(f"  points {ka}-{kb}: " + ", ".join(text) + stretch)
         return lines
 
     def schedule(self) -> "Schedule":
@@ -234,7 +240,8 @@ class WaypointsPath(StrictModel):
             if self.motion == "through":
                 stops = self._stops()
                 for a, b in zip(stops[:-1], stops[1:]):
-                    moves[a:b] *= through_stretch(P[a:b + 1], moves[a:b], self._limits()[:3])
+                    moves[a:b] *= through_stretch(P[a:b + 1], moves[a:b], self._limits(),
+                                                  None if Rs is None else Rs[a:b + 1])
             arrive = arrivals(moves, dwell)
         times, pts, rots = [], [], []
         for k in range(len(P)):
@@ -450,54 +457,6 @@ def _waypoints(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, ...]:
     return P[j] + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
 
 
-def through_spline(times: np.ndarray, points: np.ndarray) -> Any:
-    """The minimum-jerk motion through ``points`` at ``times`` that starts and ends at rest: the complete quintic
-    spline (knots at the points, C4 across them, velocity and acceleration zero at both ends), which among all
-    motions through the points at those times minimises the integral of the squared jerk (Flash and Hogan's
-    via-point rule). For two points it is the rest-to-rest quintic 10 s^3 - 15 s^4 + 6 s^5 of motion: rest."""
-    from scipy.interpolate import make_interp_spline
-
-    zero = np.zeros(points.shape[1])
-    ends = [(1, zero), (2, zero)]
-    return make_interp_spline(times, points, k=5, bc_type=(ends, ends))
-
-
-def spline_peaks(spl: Any) -> np.ndarray:
-    """[max |dx|, max |ddx|, max |dddx|] of a vector spline over its span, exactly (to rounding): on each knot
-    interval the squared norm of a derivative is a polynomial, whose maxima lie at the interval's ends or at real
-    roots of its derivative."""
-    from scipy.interpolate import BSpline, PPoly
-
-    parts = [PPoly.from_spline(BSpline(spl.t, spl.c[:, i], spl.k)) for i in range(spl.c.shape[1])]
-    x = parts[0].x
-    out = np.zeros(3)
-    for order in (1, 2, 3):
-        coeffs = [pp.derivative(order).c for pp in parts]
-        for i in np.flatnonzero(np.diff(x) > 0):
-            h = x[i + 1] - x[i]
-            sq = np.zeros(1)
-            for c in coeffs:
-                sq = np.polyadd(sq, np.polymul(c[:, i], c[:, i]))
-            crit = np.roots(np.polyder(sq)) if len(sq) > 1 else np.zeros(0)
-            # every root's real part, not only those np.roots returns real: two close real roots can come back as
-            # a complex pair; an extra point inside the interval is a value the motion takes, so never too high
-            u = np.concatenate([[0.0, h], np.clip(crit.real, 0.0, h)])
-            out[order - 1] = max(out[order - 1], float(np.sqrt(max(float(np.polyval(sq, u).max()), 0.0))))
-    return out
-
-
-def through_stretch(points: np.ndarray, moves: np.ndarray, limits: list[float | None]) -> float:
-    """The common factor f by which one piece's move durations (the initial allocation: each move's rest-to-rest
-    duration) are stretched so that the spline's peak speed, acceleration and jerk along the path meet the limits
-    (v, a, j; None where not given), the binding one exactly. A uniform stretch of time by f divides the spline's
-    speed by f, its acceleration by f^2 and its jerk by f^3 (the spline through the same points at the stretched
-    times is the stretched spline), so f = max over the given limits of (peak / limit)^(1 / order)."""
-    if len(moves) == 1:
-        return 1.0  # the rest-to-rest quintic: its closed-form duration already meets the binding limit exactly
-    peaks = spline_peaks(through_spline(np.concatenate([[0.0], np.cumsum(moves)]), points))
-    return max((peaks[i] / lim) ** (1.0 / (i + 1)) for i, lim in enumerate(limits) if lim is not None)
-
-
 def rotation(o: list[float]) -> np.ndarray:
     """A quaternion [w, x, y, z] (normalised) or roll-pitch-yaw [r, p, y] as a rotation matrix."""
     v = np.asarray(o, dtype=np.float64)
@@ -526,9 +485,27 @@ def _exp3(v: np.ndarray) -> np.ndarray:
     return np.asarray(pin.exp3(v))
 
 
+def _through_rotations(sch: Schedule, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """motion: through: the rotation spline of each piece (tasks/through.py) strictly inside it, else at rest at
+    the latest knot's orientation (exactly it)."""
+    Rs = sch.rotations or []
+    times = sch.times
+    j = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
+    R = np.stack([Rs[k] for k in j]) if len(t) else np.zeros((0, 3, 3))
+    w, dw = np.zeros((len(t), 3)), np.zeros((len(t), 3))
+    for a, b in sch.pieces:
+        inside = (t > times[a]) & (t < times[b])
+        if inside.any():
+            R[inside], w[inside], dw[inside] = RotationSpline(times[a:b + 1], Rs[a:b + 1])(t[inside])
+    return R, w, dw
+
+
 def _slerped(p: WaypointsPath, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """R(t) = R_j Exp(s phi_j), phi_j = Log(R_j^T R_{j+1}); w = R_j phi_j ds/dt, dw = R_j phi_j d2s/dt2."""
+    """R(t) = R_j Exp(s phi_j), phi_j = Log(R_j^T R_{j+1}); w = R_j phi_j ds/dt, dw = R_j phi_j d2s/dt2 (motion:
+    rest); the rotation spline of tasks/through.py (motion: through)."""
     sch = p.schedule()
+    if p.motion == "through":
+        return _through_rotations(sch, sch.local(t))
     Rs = sch.rotations or []
     phis = [_log3(Rs[j].T @ Rs[j + 1]) for j in range(len(Rs) - 1)]
     j, s, ds, dds = _segments(sch.times, sch.local(t))
