@@ -92,6 +92,8 @@ def test_slotine_li_numpy_form_at_random_states():
         logged = np.hstack([np.column_stack([out.signals[f"a_{k}"] for k in reg.PARAMETER_NAMES]).reshape(-1),
                             out.signals["a_armature"], out.signals["a_damping"]])
         np.testing.assert_array_equal(logged, step.state.a)  # the full estimate, in the regressor's column order
+        np.testing.assert_allclose(out.signals["a_norm"], np.linalg.norm(a[: 10 * N].reshape(N, 10), axis=1),
+                                   rtol=1e-14)
 
 
 def test_slotine_li_starts_from_the_model_and_knows_the_truth():

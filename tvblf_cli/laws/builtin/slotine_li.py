@@ -88,12 +88,14 @@ _UNITS = {"m": "kg", "mcx": "kg m", "mcy": "kg m", "mcz": "kg m", "Ixx": "kg m^2
           "Iyy": "kg m^2", "Ixz": "kg m^2", "Iyz": "kg m^2", "Izz": "kg m^2"}
 SIGNALS = {"s": "rad/s", "m_hat": "kg", "param_err": "1", "y_err": "N m",
            **{f"a_{k}": _UNITS[k] for k in reg.PARAMETER_NAMES},
-           "a_armature": "kg m^2", "a_damping": "N m s/rad"}
+           "a_armature": "kg m^2", "a_damping": "N m s/rad", "a_norm": "kg, kg m, kg m^2 (mixed)"}
 """The full estimate a_hat is logged as 12 per-joint signals: ``a_<kind>`` column i = link i's parameter of that
 kind (the link of joint i; NaN beyond the number of links), ``a_armature`` and ``a_damping`` column i = joint i's;
 :func:`theta_hat` reassembles the (T, P) matrix in the regressor's column order, and the log's ``controller``
 attributes ``theta_true`` (the plant's parameters, when known), ``theta_initial`` (a_0) and ``theta_names`` name and
-value the columns."""
+value the columns. ``a_norm`` column i = the Euclidean norm of link i's 10 estimated parameters (the issue's "norm
+per link"; its entries have mixed units, so it shows where the estimate moves, while ``param_err`` is the unitless
+error against the truth)."""
 _A_ROW = 4  # aux row of a_m; the 9 other link kinds, then armature and damping, follow
 
 
@@ -204,13 +206,17 @@ def compute(P, G, a0, theta, lo, hi, C, a, T, U, g, r, dt, q, dq, qd, dqd, ddqd,
                 den += theta[c] ** 2
             aux[1, i] = a[b]
             aux[2, i] = np.sqrt(num / den) if den > 0.0 else np.nan
+            norm = 0.0
             for c in range(reg.N_LINK):
                 aux[_A_ROW + c, i] = a[b + c]
+                norm += a[b + c] ** 2
+            aux[_A_ROW + reg.N_LINK + 2, i] = np.sqrt(norm)
         else:
             aux[1, i] = np.nan
             aux[2, i] = np.nan
             for c in range(reg.N_LINK):
                 aux[_A_ROW + c, i] = np.nan
+            aux[_A_ROW + reg.N_LINK + 2, i] = np.nan
         aux[_A_ROW + reg.N_LINK, i] = a[reg.N_LINK * links + i]
         aux[_A_ROW + reg.N_LINK + 1, i] = a[reg.N_LINK * links + n + i]
 
