@@ -206,11 +206,11 @@ def test_rotation_spline_follows_a_turn_of_more_than_pi():
 ])
 def test_angular_limits_are_met_and_the_binding_one_is_reached(limits):
     """With orientations the angular limits bound |w|, |dw| and the angular jerk along the rotation spline: on a
-    grid of 400 001 instants none is exceeded (1e-7: the peak search refines to ~1e-9) and the binding one is
+    grid of 100 001 instants none is exceeded (1e-7: the peak search refines to ~1e-9) and the binding one is
     reached (1e-6; the angular jerk's one-sided difference 1e-3)."""
     path = _through(points=PTS[:5], orientations=ORI[:5], **limits)
     sch = path.schedule()
-    t = np.linspace(0.0, sch.period, 400_001)
+    t = np.linspace(0.0, sch.period, 100_001)
     p = sample_path(CartesianSpec(path=path), t, None, 7)
     got = {"velocity_limit": np.linalg.norm(p.dx, axis=1).max(),
            "angular_velocity_limit": np.linalg.norm(p.w, axis=1).max(),

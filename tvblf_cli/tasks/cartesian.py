@@ -223,7 +223,19 @@ class WaypointsPath(StrictModel):
             lines.append(f"  points {ka}-{kb}: " + ", ".join(text) + stretch)
         return lines
 
+    _schedule: Any = PrivateAttr(default=None)
+    """(this path's JSON, its Schedule): the timing of a spline through points costs its peak search (~10 ms; with
+    orientations and angular limits ~0.1 s), and the IK's check asks for the path block by block. Keyed on the
+    fields, not the object, because model_copy(update=...) copies private attributes."""
+
     def schedule(self) -> "Schedule":
+        """The timing (:meth:`_timing`), computed once per set of field values."""
+        key = self.model_dump_json()
+        if self._schedule is None or self._schedule[0] != key:
+            self._schedule = (key, self._timing())
+        return self._schedule[1]
+
+    def _timing(self) -> "Schedule":
         """Arrival times (given, or from the limits: the joint waypoints' closed form,
         tasks.waypoints.rest_to_rest_durations, on the segment's length against the linear limits and its rotation
         angle against the angular ones; under motion: through each piece between stops then stretched by
@@ -264,7 +276,7 @@ class WaypointsPath(StrictModel):
                         pieces)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: compared by identity (a path's cached timing)
 class Schedule:
     """A waypoint path's timing: ``arrive`` (K,) per point; the knots ``times``, ``points``, ``rotations`` (a hold
     after each dwell repeats its point); one play lasts ``period`` s, played ``plays`` times (inf: forever).
