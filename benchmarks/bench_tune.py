@@ -33,7 +33,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_sweep import _ceiling_worker, _spawn_with_worker_env  # noqa: E402
+from bench_sweep import _spawn_with_worker_env  # noqa: E402
 
 SCENARIO = ROOT / "scenarios/constrained/runs/bind_ppc.yaml"
 
@@ -120,7 +120,7 @@ def inprocess_once(tune_file: Path, reps: int, out: Path) -> dict:
             "trial_vs_run_min": min(trial) / min(alone), "load": load}
 
 
-def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
+def tune_once(tune_file: Path, out: Path, lag: int = 2, worker_profile: bool = False) -> dict:
     """``lag`` 2: the pipelined schedule of new studies; 1: the batch barrier of tunes before it (run.py).
 
     On a LocalCluster of 2 workers made as ``--jobs 2`` makes it (``dask_client``), each warmed by one run first
@@ -128,7 +128,21 @@ def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
     ``run_tune``'s whole wall time (opening the study, asking, planning, the runs, telling, the tables; the tail of
     the last runs included, as the ceiling includes its slower process's). ``steady_trials_per_s`` is the earlier
     figure, trials told per second after the first batch's end (it favours lag 2, whose second batch is partly done
-    by then)."""
+    by then). ``worker_profile``: with Dask's statistical profiler on in the workers (Dask's default)."""
+    from tvblf_cli.experiments.sweep import execute
+
+    load = os.getloadavg()[0]
+    saved = dict(execute.QUIET_HOUSEKEEPING)
+    if worker_profile:  # Dask's default, switched off by tvblf's LocalCluster since 2026-12-24b (--ab-profile)
+        execute.QUIET_HOUSEKEEPING["distributed.worker.profile.enabled"] = True
+    try:
+        return _tune_on_cluster(tune_file, out, lag, load, "-profiled" if worker_profile else "")
+    finally:
+        execute.QUIET_HOUSEKEEPING.clear()
+        execute.QUIET_HOUSEKEEPING.update(saved)
+
+
+def _tune_on_cluster(tune_file: Path, out: Path, lag: int, load: float, suffix: str) -> dict:
     from distributed import get_task_stream, wait
 
     from tvblf_cli.experiments.sweep.execute import dask_client
@@ -144,29 +158,32 @@ def tune_once(tune_file: Path, out: Path, lag: int = 2) -> dict:
         def update(self, summary, best) -> None:  # type: ignore[no-untyped-def]
             stamps.append(time.perf_counter())
 
-    load = os.getloadavg()[0]
     with dask_client(2) as client:
         workers = list(client.scheduler_info()["workers"])
         warm = _tasks(spec, len(workers), out / "warm")
         wait([client.submit(run_task, t, workers=[w], pure=False) for t, w in zip(warm, workers)])
         cpu0 = _cpu_s()
+        workers_cpu0 = client.run(_cpu_s)
         with get_task_stream(client) as stream:
             t0 = time.perf_counter()
             res = run_tune(spec, out, scheduler=client.scheduler.address, progress=Clock(), figures=False)
             t1 = time.perf_counter()
         client_cpu = _cpu_s() - cpu0
+        workers_cpu = sum(c - workers_cpu0[w] for w, c in client.run(_cpu_s).items())
         idle, task_s = _idle_share(stream.data, workers)
     first = spec.batch - 1
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
     n = len(res.summaries)
-    return {"what": f"tune-lag{lag}", "trials": n, "end_to_end_s": t1 - t0,
+    return {"what": f"tune-lag{lag}{suffix}", "trials": n, "end_to_end_s": t1 - t0,
             "warm_trials_per_s": n / (t1 - t0), "steady_trials_per_s": steady, "idle_share": idle,
             "task_compute_s_mean": task_s,
-            "client_cpu_s_per_trial": client_cpu / n, "load": load}
+            "client_cpu_s_per_trial": client_cpu / n, "workers_cpu_s_per_trial": workers_cpu / n,
+            "cpu_s_per_trial": (client_cpu + workers_cpu) / n, "load": load}
 
 
 def _cpu_s() -> float:
-    """CPU seconds of this process (the tune's client, and the LocalCluster's scheduler and nannies)."""
+    """CPU seconds of this process, all its threads (here: the tune's client, the LocalCluster's scheduler and
+    nannies; on a worker, by ``client.run``: the worker's runs, its event loop and comms)."""
     import resource
 
     ru = resource.getrusage(resource.RUSAGE_SELF)
@@ -197,6 +214,18 @@ def _idle_share(records: list, workers: list) -> tuple[float, float]:
     return 1.0 - busy / (len(spans) * (hi - lo)), sum(b - a for a, b in every) / len(every)
 
 
+def _ceiling_worker(tasks: list, barrier, queue) -> None:  # type: ignore[no-untyped-def]
+    """bench_sweep's ceiling process, with its CPU time: the tasks in a loop in one plain warm process."""
+    from tvblf_cli.experiments.sweep import run_task
+
+    run_task(tasks[0])  # warm: imports, the compiled loop from numba's cache
+    barrier.wait()
+    t0, c0 = time.perf_counter(), _cpu_s()
+    for task in tasks[1:]:
+        run_task(task)
+    queue.put((time.perf_counter() - t0, _cpu_s() - c0, len(tasks) - 1))
+
+
 def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
     from tvblf_cli.experiments.tune import load_tune_file
 
@@ -209,8 +238,9 @@ def ceiling_once(tune_file: Path, runs: int, out: Path) -> dict:
     results = [queue.get() for _ in procs]
     for p in procs:
         p.join()
-    done = sum(n for _, n in results)
-    return {"what": "ceiling", "steady_runs_per_s": done / max(t for t, _ in results), "load": load}
+    done = sum(n for _, _, n in results)
+    return {"what": "ceiling", "steady_runs_per_s": done / max(t for t, _, _ in results),
+            "cpu_s_per_run": sum(c for _, c, _ in results) / done, "load": load}
 
 
 def main() -> None:
@@ -219,6 +249,8 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=24)
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--lags", default="2", help="schedules measured, e.g. 1,2: the barrier against the pipeline")
+    ap.add_argument("--ab-profile", action="store_true",
+                    help="also the tune with Dask's worker profiler on (Dask's default; tvblf's cluster turns it off)")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     lags = [int(x) for x in args.lags.split(",")]
@@ -227,20 +259,22 @@ def main() -> None:
         tmp_path = Path(tmp)
         tune_file = _tune_file(tmp_path, args.duration, args.trials)
         for rep in range(args.repeat):
-            order = ["ceiling", *[f"tune-lag{lag}" for lag in lags], "inprocess"]
+            profiled = [f"tune-lag{lags[-1]}-profiled"] if args.ab_profile else []
+            order = ["ceiling", *[f"tune-lag{lag}" for lag in lags], *profiled, "inprocess"]
             for what in (order if rep % 2 == 0 else order[::-1]):
                 out = tmp_path / f"{what}-r{rep}"
                 if what == "ceiling":
                     r = ceiling_once(tune_file, args.trials, out)
                     print(f"repeat {rep} ceiling (2 plain processes): {r['steady_runs_per_s']:.3f} runs/s, "
-                          f"load {r['load']:.1f}", flush=True)
+                          f"{r['cpu_s_per_run']:.3f} CPU s per run, load {r['load']:.1f}", flush=True)
                 elif what.startswith("tune"):
-                    r = tune_once(tune_file, out, int(what.removeprefix("tune-lag")))
+                    r = tune_once(tune_file, out, int(what.removeprefix("tune-lag")[0]), what.endswith("-profiled"))
                     print(f"repeat {rep} {what} --jobs 2: {r['warm_trials_per_s']:.3f} trials/s on warm workers "
                           f"({r['trials']} in {r['end_to_end_s']:.1f} s; {r['steady_trials_per_s']:.3f} after the "
                           f"first batch); workers idle {100 * r['idle_share']:.1f} % of the span, a run "
                           f"{r['task_compute_s_mean']:.3f} s on them; client "
-                          f"{r['client_cpu_s_per_trial']:.3f} CPU s per trial; load {r['load']:.1f}", flush=True)
+                          f"{r['client_cpu_s_per_trial']:.3f} CPU s per trial, workers "
+                          f"{r['workers_cpu_s_per_trial']:.3f}; load {r['load']:.1f}", flush=True)
                 else:
                     r = inprocess_once(tune_file, 8, out)
                     print(f"repeat {rep} in one process: trial median {r['trial_s_median']:.3f} s, run alone "
@@ -251,14 +285,28 @@ def main() -> None:
     ceil = statistics.median(r["steady_runs_per_s"] for r in results if r["what"] == "ceiling")
     ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
     print(f"medians: trial / run alone {ratio:.3f} (limit 1.3)")
-    for lag in lags:
+    ceilings = {r["repeat"]: r for r in results if r["what"] == "ceiling"}
+    for lag in [str(x) for x in lags] + ([f"{lags[-1]}-profiled"] if args.ab_profile else []):
         mine = [r for r in results if r["what"] == f"tune-lag{lag}"]
         tune = statistics.median(r["warm_trials_per_s"] for r in mine)
         idle = statistics.median(r["idle_share"] for r in mine)
         cpu = statistics.median(r["client_cpu_s_per_trial"] for r in mine)
         print(f"  tune --jobs 2, lag {lag}: {tune:.3f} trials/s = {100 * tune / ceil:.1f} % of the 2-process "
-              f"ceiling {ceil:.3f} runs/s (limit 90 %); workers idle {100 * idle:.1f} %; client {cpu:.3f} CPU s "
-              f"per trial")
+              f"ceiling {ceil:.3f} runs/s (ratio of the medians); workers idle {100 * idle:.1f} %; client "
+              f"{cpu:.3f} CPU s per trial")
+        # the figure to judge (issue 26: >= 90 %): each repeat against the ceiling measured next to it, same load
+        paired = [r["warm_trials_per_s"] / ceilings[r["repeat"]]["steady_runs_per_s"] for r in mine]
+        print(f"  tune --jobs 2, lag {lag}, paired with each repeat's ceiling: median "
+              f"{100 * statistics.median(paired):.1f} % (limit 90 %); per repeat "
+              + ", ".join(f"{100 * x:.1f} % (load {r['load']:.1f}/{ceilings[r['repeat']]['load']:.1f})"
+                          for x, r in zip(paired, mine)))
+        # what the CPU the tune spends per trial allows once two cores are all the tune's (a quiet machine):
+        # robust to the load, which stretches wall times far more than CPU times
+        bound = [ceilings[r["repeat"]]["cpu_s_per_run"] / r["cpu_s_per_trial"] * (1 - r["idle_share"]) for r in mine]
+        print(f"  tune --jobs 2, lag {lag}, CPU-bound forecast (ceiling's CPU per run / the tune's, all its processes, "
+              f"per trial, x (1 - idle)): median {100 * statistics.median(bound):.1f} %; per repeat "
+              + ", ".join(f"{100 * x:.1f} % ({r['cpu_s_per_trial']:.3f} vs {ceilings[r['repeat']]['cpu_s_per_run']:.3f} s)"
+                          for x, r in zip(bound, mine)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 

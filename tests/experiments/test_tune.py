@@ -293,6 +293,38 @@ def test_a_worker_killed_mid_run_loses_nothing_and_counts_no_trial_twice(tmp_pat
     assert len(trials) == 6 and all(t.state.name == "COMPLETE" for t in trials)
 
 
+def test_a_trial_is_recorded_in_one_journal_append_and_old_per_field_records_read_alike(tmp_path, reference):
+    """What a tune measured of a trial is one user attribute (`tvblf`: one fsync'd journal append, not eight). A
+    journal of the tunes before it, one user attribute per field, gives the same tables and constraint values: the
+    reference's journal rewritten in that form for trials 0-2 (a study resumed across the change holds both)."""
+    import optuna
+
+    from tvblf_cli.experiments.tune import output
+    from tvblf_cli.experiments.tune.study import RECORD_ATTR, STUDY_FILE, constraint_values, quiet_optuna
+
+    lines = (reference.out_dir / STUDY_FILE).read_text().splitlines()
+    ops = [json.loads(line) for line in lines]
+    per_trial = [op["trial_id"] for op in ops if "user_attr" in op and "trial_id" in op]
+    assert sorted(per_trial) == list(range(6))  # one append per trial
+    old = []
+    for op in ops:
+        if "user_attr" in op and op.get("trial_id", 99) < 3:  # every field its own attribute, its own append
+            old += [json.dumps({**op, "user_attr": {k: v}}) for k, v in op["user_attr"][RECORD_ATTR].items()]
+        else:
+            old.append(json.dumps(op))
+    (tmp_path / STUDY_FILE).write_text("\n".join(old) + "\n")
+    spec = tu.load_tune_file(_file(tmp_path, trials=6))
+    with quiet_optuna():
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / STUDY_FILE)))
+        study = optuna.load_study(study_name="tvblf-tune", storage=storage)
+        trials = study.get_trials()
+        assert "feasible" in trials[0].user_attrs and RECORD_ATTR not in trials[0].user_attrs
+        assert RECORD_ATTR in trials[3].user_attrs
+        assert output.summaries(study, spec) == reference.summaries
+    # what TPE's constraints function reads: one violation per constraint, <= 0 where the trial is feasible
+    assert [[v <= 0 for v in constraint_values(t)] for t in trials] == [[s["feasible"]] for s in reference.summaries]
+
+
 def test_the_wall_time_budget_stops_at_a_batch_boundary_and_a_rerun_resumes(tmp_path, reference, cluster,
                                                                             monkeypatch):
     """`timeout: 600`, and the tune's clock jumps past it once trial 0 is told: no trial is asked after that, the

@@ -52,12 +52,16 @@ QUIET_HOUSEKEEPING = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
 }
 """Dask's periodic housekeeping, slowed for a LocalCluster. The scheduler, the client and every worker's nanny live
 in tvblf's own process; their event-loop ticks (20 ms: they only detect a blocked loop), system monitors (0.5 s:
 the dashboard's plots, which tvblf does not start) and nannies' memory checks (0.1 s) took 0.11 of a core during a
 2-job sweep on 2 cores, a core the workers lacked; with these intervals 0.05-0.06 (docs/performance.md, Sweeps).
-A scheduler given by address keeps its own configuration."""
+Each worker's statistical profiler (for the dashboard's profile page) walks the running task's stack every 10 ms
+on the worker's event loop, taking the GIL from the run each time: 25-60 ms of a worker's CPU per 0.33 s run of a
+tune, ~9 ms without it (per-thread CPU from /proc; docs/tuning.md, Speed). A scheduler given by address keeps its
+own configuration, and its workers theirs."""
 
 
 @contextlib.contextmanager

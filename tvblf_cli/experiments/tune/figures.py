@@ -62,7 +62,7 @@ def draw(study: Any, spec: TuneSpec, rows: list[dict[str, Any]], out_dir: Path) 
     from optuna.importance import PedAnovaImportanceEvaluator
     from optuna.visualization import matplotlib as ov
 
-    from tvblf_cli.experiments.tune.study import quiet_optuna
+    from tvblf_cli.experiments.tune.study import constraint_values, quiet_optuna
     from tvblf_cli.figures.style import STYLE_RC
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -84,7 +84,7 @@ def draw(study: Any, spec: TuneSpec, rows: list[dict[str, Any]], out_dir: Path) 
     if spec.multi and len(metrics) <= 3:
         jobs.append(("pareto", lambda: ov.plot_pareto_front(
             study, target_names=list(metrics),
-            constraints_func=(lambda t: t.user_attrs.get("constraint_violations") or [0.0])
+            constraints_func=(lambda t: constraint_values(t) or [0.0])
             if spec.constraints else None), 3.5, 3.0))
     rc = {**STYLE_RC, "figure.dpi": 150}
     with quiet_optuna(), matplotlib.rc_context(rc):

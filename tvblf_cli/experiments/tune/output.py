@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from tvblf_cli.experiments.tune.spec import TuneSpec
+from tvblf_cli.experiments.tune.study import trial_record
 from tvblf_cli.experiments.tune.trials import scenario_values
 from tvblf_cli.logs.targets import write_text_atomic
 
@@ -28,7 +29,7 @@ def summaries(study: Any, spec: TuneSpec) -> list[dict[str, Any]]:
     """One JSON-ready record per trial of the study, in trial order."""
     out = []
     for t in study.get_trials(deepcopy=False):
-        ua = t.user_attrs
+        ua = trial_record(t)
         state = _state_name(t.state)
         values = list(t.values) if t.values is not None else None
         feasible = bool(ua.get("feasible", False)) and state == "complete"

@@ -288,11 +288,13 @@ class _Pipeline:
 
 
 def _tell(study: Any, spec: TuneSpec, trial: Any, plan: TrialPlan, rows: dict[str, dict[str, Any]]) -> None:
-    """Judge a trial from its runs' rows, keep what was measured in its user attributes, tell Optuna."""
+    """Judge a trial from its runs' rows, keep what was measured in its user attribute ``tvblf`` (one JSON object:
+    each journal operation is an fsync'd append, which under other processes' disk traffic took 7 ms, so one, not
+    eight), tell Optuna."""
     import optuna
     from optuna.trial import TrialState
 
-    from tvblf_cli.experiments.tune.study import quiet_optuna
+    from tvblf_cli.experiments.tune.study import RECORD_ATTR, quiet_optuna
 
     if plan.error:
         out = None
@@ -311,9 +313,7 @@ def _tell(study: Any, spec: TuneSpec, trial: Any, plan: TrialPlan, rows: dict[st
         "reused": all(bool(rows[task.name].get("reused")) for task in plan.tasks) if plan.tasks else False,
     }
     with quiet_optuna():
-        handle = optuna.trial.Trial(study, trial._trial_id)
-        for key, value in attrs.items():
-            handle.set_user_attr(key, _jsonable(value))
+        optuna.trial.Trial(study, trial._trial_id).set_user_attr(RECORD_ATTR, _jsonable(attrs))
         if out is None or out.state == "fail":
             study.tell(trial.number, state=TrialState.FAIL)
         elif out.state == "pruned":

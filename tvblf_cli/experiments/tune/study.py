@@ -62,8 +62,21 @@ def trial_seed(seed: int, number: int) -> int:
     return int(np.random.SeedSequence([seed, number]).generate_state(1)[0])
 
 
+RECORD_ATTR = "tvblf"
+"""The user attribute holding what a tune measured of a trial (its runs, statuses, constraints, ...; run._tell),
+as one JSON object: one journal append per trial instead of one per field."""
+
+
+def trial_record(trial: Any) -> dict[str, Any]:
+    """What the tune measured of a trial: the ``tvblf`` user attribute, or for a trial told before it existed
+    (journals of 2026-12-23 and 2026-12-24, one user attribute per field) the user attributes themselves."""
+    attrs = trial.user_attrs
+    record = attrs.get(RECORD_ATTR)
+    return record if isinstance(record, dict) else attrs
+
+
 def constraint_values(trial: Any) -> list[float]:
-    return list(trial.user_attrs.get("constraint_violations", []))
+    return list(trial_record(trial).get("constraint_violations", []))
 
 
 def make_sampler(spec: TuneSpec, number: int) -> Any:
