@@ -1,4 +1,5 @@
-"""The regressor's cost on the iiwa14 beside the inverse dynamics it replaces (issue 27: at most 2x mj_rne).
+"""The regressor's cost on the iiwa14 beside the inverse dynamics it replaces (issue 27: at most 2x mj_rne): the
+dense Y, and the two products an adaptive law needs (Y theta, Y^T s) computed without it.
 
 What is compared. Both kit.regressor and kit.inverse_dynamics first run the same shared kinematics (mj_kinematics,
 mj_comPos, mj_comVel at (q, dq): frames, com-frame dof axes cdof, cdof_dot and body velocities cvel); a law that
@@ -7,7 +8,11 @@ calls either pays those once. The fair ratio is therefore each one's *own* work 
 - ``shared``: mj_kinematics + mj_comPos + mj_comVel (with qpos, qvel written);
 - ``mj_rne``: mj_rne alone (flg_acc = 1) on the shared state: the function the issue names;
 - ``regressor_own``: kit.regressor_at_kinematics, the regressor's own work on the same state (7 x 84 entries);
-- ``inverse_dynamics``, ``regressor``: kit.inverse_dynamics and kit.regressor whole, as a law calls them.
+- ``products_own``: kit.regressor_products_at_kinematics, Y theta and Y^T s in O(n) without Y (what slotine_li
+  uses) on the same state;
+- ``dense_products_own``: the same two products through the dense Y (its own work, then the two dense products);
+- ``inverse_dynamics``, ``regressor``, ``products``: kit.inverse_dynamics, kit.regressor and kit.regressor_products
+  whole, as a law calls them.
 
 Each case is a compiled loop of CALLS calls; the cases are timed interleaved (A, B, C, ...) REPEATS times in one
 process, by the thread's CPU time (time.thread_time: a shared machine's time slicing does not count), and the

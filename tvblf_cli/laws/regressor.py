@@ -38,6 +38,9 @@ only through the body's three axes (xmat's columns): no per-column change of fra
 com point, and row i of the link's block is one 6-term dot S_i . wrench (3 terms for the inertia columns, which
 have no force), only for the dofs i that move the link; every other entry is written zero once, nothing is
 allocated.
+
+An adaptive law that needs only the products Y theta and Y^T s (Slotine-Li) need not form Y: :func:`products`
+computes both in O(n) (kit.regressor_products), at about a third of the cost of the dense Y and its products.
 """
 
 from __future__ import annotations
