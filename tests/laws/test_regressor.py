@@ -217,6 +217,44 @@ def test_products_are_the_dense_products(arm):  # type: ignore[no-untyped-def]
         np.testing.assert_allclose(grad, want, rtol=0, atol=1e-12 * np.abs(want).max())
 
 
+BRANCHED = """<mujoco><worldbody>
+<body name="a" pos="0 0 0.1"><joint name="a1" axis="0 0 1"/><joint name="a2" axis="0 1 0"/>
+  <inertial pos="0.01 0.02 0.1" mass="1.5" diaginertia="0.02 0.03 0.01"/>
+  <body name="b" pos="0.1 0 0.3"><joint name="b1" axis="1 0 0"/>
+    <inertial pos="0 0.02 0.1" mass="1.0" diaginertia="0.01 0.01 0.004"/>
+    <body name="b_welded" pos="0 0 0.2"><inertial pos="0.03 0 0" mass="0.4" diaginertia="0.001 0.002 0.001"/></body>
+  </body>
+  <body name="c" pos="-0.1 0 0.3" quat="0.9 0.1 0.3 0.2"><joint name="c1" type="slide" axis="0 0 1"/>
+    <inertial pos="0 0 0.05" mass="0.7" diaginertia="0.003 0.003 0.001"/></body>
+</body></worldbody></mujoco>"""
+"""A tree no arm file has: a body with two hinges (its first dof is no link's last), a welded child lumped into its
+parent, and two branches off one body (the backward pass sums both)."""
+
+
+def test_products_on_a_branched_tree_with_a_two_dof_body():
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(BRANCHED)
+    m = kit.PyModel(model, mujoco.MjData(model))
+    n, P = model.nv, reg.n_parameters(model)
+    assert n == 4 and P == 10 * 3 + 2 * n
+    theta = kit.parameters(m)
+    rng = np.random.default_rng(17)
+    for q, dq, dqr, ddqr in _states(n, seed=9):
+        Y = np.zeros((n, P))
+        kit.regressor(m, q, dq, dq, ddqr, Y)
+        d = mujoco.MjData(model)
+        d.qpos[:], d.qvel[:], d.qacc[:] = q, dq, ddqr
+        mujoco.mj_inverse(model, d)  # no armature, damping or constraint here: the rigid-body inverse dynamics
+        np.testing.assert_allclose(Y @ theta, d.qfrc_inverse, rtol=0, atol=1e-9 * np.abs(d.qfrc_inverse).max())
+        kit.regressor(m, q, dq, dqr, ddqr, Y)
+        th, s = theta * rng.uniform(0.5, 1.5, P), rng.uniform(-1, 1, n)
+        tau, grad = np.zeros(n), np.zeros(P)
+        kit.regressor_products(m, q, dq, dqr, ddqr, th, s, tau, grad)
+        np.testing.assert_allclose(tau, Y @ th, rtol=0, atol=1e-12 * np.abs(Y @ th).max())
+        np.testing.assert_allclose(grad, Y.T @ s, rtol=0, atol=1e-12 * np.abs(Y.T @ s).max())
+
+
 @njit
 def _compiled_products(model, q, dq, dqr, ddqr, theta, s, tau, grad):  # type: ignore[no-untyped-def]
     kit.regressor_products(model, q, dq, dqr, ddqr, theta, s, tau, grad)
