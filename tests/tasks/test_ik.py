@@ -145,6 +145,22 @@ def test_every_caller_shares_the_one_packed_joint_reference(tmp_path):
     assert build_plant(loaded.scenario, loaded.arm).ref_P is P
 
 
+def test_the_conversion_samples_the_path_in_blocks_with_the_same_result(tmp_path, monkeypatch):
+    """solve samples the path a block of knots at a time (an hour's path whole was 22 MB): blocks of 4 knots give
+    the table of blocks larger than the path bit for bit (but the evaluator's segment hint, P[1, 0])."""
+    traj = {"kind": "cartesian", "posture": READY, "knot_every": 5,
+            "path": {"kind": "circle", "center": [0.307, 0.0, 0.59], "radius": 0.1, "normal": [1.0, 0.0, 0.0],
+                     "period": 1.0, "ramp": 0.1}}
+    tables = []
+    for block in (4, 10**9):
+        monkeypatch.setattr(ik, "PATH_BLOCK", block)
+        monkeypatch.setattr(ik, "_CACHE", {})
+        P = _load(tmp_path, traj, duration=0.2, name=f"b{block}").scenario.trajectory.packed(7)[1].copy()
+        P[1, 0] = 0.0
+        tables.append(P)
+    assert tables[0].shape[0] > 4 * 7 and np.array_equal(tables[0], tables[1])
+
+
 def test_waypoints_with_orientations(tmp_path):
     traj = {"kind": "cartesian", "posture": IIWA,
             "path": {"kind": "waypoints", "points": [[0.6, 0.0, 0.55], [0.6, 0.15, 0.6], [0.5, 0.1, 0.5]],

@@ -302,6 +302,11 @@ def _chord(flange: _Flange, q: np.ndarray, x_d: np.ndarray, R_d: np.ndarray | No
     return q, e, J, pinv, sv, float(np.linalg.norm(e)) < TOL
 
 
+PATH_BLOCK = 8192
+"""Knots whose path samples (position, velocity, acceleration, orientation, angular rates: 30 floats a knot)
+:func:`solve` holds at a time: for an hour's 90 000 knots the whole path was 22 MB alive through the conversion."""
+
+
 def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture: np.ndarray,
           where: str = "trajectory") -> IKResult:
     """Knots of the joint reference at ``times`` (the control instants, from 0). Raises ScenarioError (one line,
@@ -313,7 +318,6 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
     posture = np.asarray(posture, dtype=np.float64)
     _, R_posture = flange.pose(posture)
     orient = holds_orientation(spec, n)
-    path = sample_path(spec, times, R_posture, n)
     rows = slice(0, 6) if orient else slice(0, 3)
     rank = structural_rank(flange, rows, posture)
     if orient and rank < 6:
@@ -327,12 +331,15 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
     band = np.where(np.isfinite(lo) & np.isfinite(hi), spec.range_margin * (hi - lo), np.inf)
     max_pos = max_rot = 0.0
     min_sv = np.inf
-    XDOT = np.ascontiguousarray(np.hstack([path.dx, path.w]) if orient else path.dx)
-    XDDOT = np.ascontiguousarray(np.hstack([path.ddx, path.dw]) if orient else path.ddx)
     q = posture.copy()
     for k in range(K):
-        x_d = path.x[k]
-        R_d = path.R[k] if path.R is not None else None
+        b = k % PATH_BLOCK
+        if b == 0:  # the path's samples a block of knots at a time (each sample is its own time's: any blocks)
+            path = sample_path(spec, times[k:k + PATH_BLOCK], R_posture, n)
+            XDOT = np.ascontiguousarray(np.hstack([path.dx, path.w]) if orient else path.dx)
+            XDDOT = np.ascontiguousarray(np.hstack([path.ddx, path.dw]) if orient else path.ddx)
+        x_d = path.x[b]
+        R_d = path.R[b] if path.R is not None else None
         if k == 0:
             q, e, J, pinv, s, ok = _newton(flange, q, x_d, R_d, rows, rank, FIRST_ITERATIONS, damped=True)
             if ok and k_post > 0.0:
@@ -368,10 +375,10 @@ def solve(spec: CartesianSpec, arm: Any, robot: Any, times: np.ndarray, posture:
         Jt = np.ascontiguousarray(J[rows])
         push, slope = range_push(q, lo, hi, band, spec.range_gain)
         pull = k_post * (posture - q) + push
-        dq, _ = _rates(Jt, pinv, XDOT[k], pull)
+        dq, _ = _rates(Jt, pinv, XDOT[b], pull)
         Jd = np.ascontiguousarray(flange.jacobian_dot(q, dq)[rows])
         Q[k], DQ[k] = q, dq
-        DDQ[k] = _acceleration(Jt, Jd, pinv, XDOT[k], XDDOT[k], pull, (slope - k_post) * dq)
+        DDQ[k] = _acceleration(Jt, Jd, pinv, XDOT[b], XDDOT[b], pull, (slope - k_post) * dq)
         max_pos = max(max_pos, float(np.linalg.norm(e[:3])))
         if orient:
             max_rot = max(max_rot, float(np.linalg.norm(e[3:])))
