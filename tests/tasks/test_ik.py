@@ -127,7 +127,7 @@ def test_iiwa_line_rest_to_rest_and_held(tmp_path):
 
 def test_every_caller_shares_the_one_packed_joint_reference(tmp_path):
     """packed() hands out the conversion's own array, not a copy per call (an hour's table is 35 MB; a run packs
-    it ~12 times before the loop): safe because the evaluator writes only its segment hint there and no answer
+    it dozens of times before the loop): safe because the evaluator writes only its segment hint there and no answer
     depends on it (tests/tasks/test_ppoly.py); the plant and the checks before the run read the same array."""
     from tvblf_cli.sim.driver import build_plant
 

@@ -359,8 +359,8 @@ class CartesianSpec(StrictModel):
         """The joint reference as the loop's (kind code, P): the one packed array, shared by every caller, not a
         copy. The evaluator writes only its segment hint (P[1, 0]) there, and no answer depends on the hint
         (tasks/ppoly.py: _segment), so the plant, the checks before the run and the cached conversion can share
-        it: a copy per call was the table's size again (35 MB for an hour at 40 ms knots) for each of the ~12
-        calls before a run."""
+        it: a copy per call was the table's size again (35 MB for an hour at 40 ms knots) at each of the dozens
+        of calls before a run (the range and load checks pack once per 20 000 control instants)."""
         if self._joint is None:
             raise ValueError("trajectory: a Cartesian path becomes a joint reference when the scenario is fitted "
                              "to its arm (tvblf_cli.scenario.fit_arm); this one was not, so it cannot be sampled "
