@@ -20,6 +20,7 @@ holds. So a trial is told once, and an interrupted tune gives the trials an unin
 
 from __future__ import annotations
 
+import queue
 import secrets
 import signal
 import time
@@ -30,6 +31,10 @@ from typing import Any
 from tvblf_cli.errors import Interrupted
 from tvblf_cli.experiments.tune.spec import TuneError, TuneSpec
 from tvblf_cli.experiments.tune.trials import TrialPlan, judge, plan_trial
+
+WAKE_S = 0.1
+"""The longest the tune's loop sleeps waiting for a run: how soon it sees Ctrl-C or the wall-time deadline."""
+
 
 class TuneProgress:
     """Receives each trial as it is told; the CLI prints it. The default does nothing."""
@@ -134,8 +139,6 @@ class _Pipeline:
 
     def __init__(self, client: Any, study: Any, spec: TuneSpec, runs_dir: Path, flag: Any,
                  progress: TuneProgress) -> None:
-        from distributed import as_completed
-
         from tvblf_cli.experiments.tune.study import distribution, study_lag
 
         self.client, self.study, self.spec, self.runs_dir = client, study, spec, runs_dir
@@ -146,7 +149,9 @@ class _Pipeline:
         self.tag = secrets.token_hex(4)
         self.inflight: dict[int, _InFlight] = {}
         self.by_future: dict[Any, int] = {}
-        self.pending = as_completed()
+        # runs' futures as they finish, put by Dask's callback thread: the loop sleeps until one arrives (polling
+        # every 20 ms cost the client ~5 ms of CPU per trial, from the two cores the workers need)
+        self.finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self.best: list[int] | None = None  # the best trial(s) when best.yaml was last written
         trials = study.get_trials(deepcopy=False)
         self.asked = len(trials)
@@ -178,11 +183,10 @@ class _Pipeline:
                     self._ask_to_target()
                 if self.flag.signum is not None:
                     break
-                self._collect()
                 n = self._tell_ready()
                 told += n
-                if not n:
-                    time.sleep(0.02)
+                if not n:  # wait for a run to finish; at most WAKE_S, to see a signal or the deadline
+                    self._collect(WAKE_S)
         finally:
             if self.inflight:
                 import contextlib
@@ -222,7 +226,7 @@ class _Pipeline:
                                      priority=-(trial.number * 64 + i))
             entry.futures[fut] = task.name
             self.by_future[fut] = trial.number
-            self.pending.add(fut)
+            fut.add_done_callback(self.finished.put)
         self.inflight[trial.number] = entry
 
     def _finish_ask(self, trial: Any) -> dict[str, Any] | None:
@@ -252,15 +256,26 @@ class _Pipeline:
                         return None
             return dict(handle.params)
 
-    def _collect(self) -> None:
-        for fut in self.pending.next_batch(block=False) if not self.pending.is_empty() else []:
-            entry = self.inflight[self.by_future.pop(fut)]
-            name = entry.futures[fut]
+    def _collect(self, timeout: float) -> None:
+        """Take the rows of the runs that finished, waiting up to ``timeout`` s for the first."""
+        try:
+            fut = self.finished.get(timeout=timeout)
+        except queue.Empty:
+            return
+        while True:
+            number = self.by_future.pop(fut, None)
+            if number is not None:  # (else a future seen already)
+                entry = self.inflight[number]
+                name = entry.futures[fut]
+                try:
+                    entry.rows[name] = fut.result()
+                except Exception as exc:  # the worker died (KilledWorker) or the task could not be sent
+                    entry.rows[name] = {"run": name, "status": "failed", "reused": False,
+                                        "reason": f"worker lost: {type(exc).__name__}: {exc}"}
             try:
-                entry.rows[name] = fut.result()
-            except Exception as exc:  # the worker died (KilledWorker) or the task could not be sent
-                entry.rows[name] = {"run": name, "status": "failed", "reused": False,
-                                    "reason": f"worker lost: {type(exc).__name__}: {exc}"}
+                fut = self.finished.get_nowait()
+            except queue.Empty:
+                return
 
     def _tell_ready(self) -> int:
         """Tell, in trial order, every trial whose runs are done and whose predecessors are told; the tables are
