@@ -51,8 +51,35 @@ def _tune_file(tmp: Path, duration: float, trials: int) -> Path:
     return path
 
 
+def _given_tune_file(tmp: Path, given: Path, trials: int) -> Path:
+    """A copy of a tune file (e.g. the tuned study's, scenarios/constrained/tuned/) with ``trials`` and its
+    scenario paths made absolute, so that it can live in the temporary folder."""
+    import yaml
+
+    body = yaml.safe_load(given.read_text())
+    scen = body["scenario"]
+    body["scenario"] = ([str((given.parent / s).resolve()) for s in scen] if isinstance(scen, list)
+                        else str((given.parent / scen).resolve()))
+    body["trials"] = trials
+    path = tmp / "bench.yaml"
+    path.write_text(yaml.safe_dump(body))
+    return path
+
+
+def _draw(dim, rng):  # type: ignore[no-untyped-def]
+    import numpy as np
+
+    if dim.dist == "loguniform":
+        return float(np.exp(rng.uniform(np.log(dim.low), np.log(dim.high))))
+    if dim.dist == "uniform":
+        return float(rng.uniform(dim.low, dim.high))
+    if dim.dist == "int":
+        return int(rng.integers(int(dim.low), int(dim.high) + 1))
+    return dim.choices[int(rng.integers(len(dim.choices)))]
+
+
 def _tasks(spec, n: int, out: Path) -> list:  # type: ignore[no-untyped-def]
-    """n trials' tasks (random values in the space), as the tune would run them."""
+    """n trials' tasks (random values in the space; every condition's run), as the tune would run them."""
     import numpy as np
 
     from tvblf_cli.experiments.tune.trials import plan_trial
@@ -60,9 +87,13 @@ def _tasks(spec, n: int, out: Path) -> list:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(0)
     tasks = []
     for k in range(n):
-        params = {"controller.k1": float(np.exp(rng.uniform(np.log(0.025), np.log(2.5)))),
-                  "controller.k2": float(rng.uniform(0.5, 2.0))}
-        tasks.append(plan_trial(spec, k, params, out).tasks[0])
+        if [d.key for d in spec.space] == ["controller.k1", "controller.k2"] and len(spec.conditions) == 1:
+            # the draws of the measurements before --tune-file existed (the same ceiling tasks)
+            params = {"controller.k1": float(np.exp(rng.uniform(np.log(0.025), np.log(2.5)))),
+                      "controller.k2": float(rng.uniform(0.5, 2.0))}
+        else:
+            params = {d.key: _draw(d, rng) for d in spec.space}
+        tasks += plan_trial(spec, k, params, out).tasks
     return tasks
 
 
@@ -174,7 +205,9 @@ def _tune_on_cluster(tune_file: Path, out: Path, lag: int, load: float, suffix: 
     first = spec.batch - 1
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
     n = len(res.summaries)
-    return {"what": f"tune-lag{lag}{suffix}", "trials": n, "end_to_end_s": t1 - t0,
+    runs = len(spec.conditions)  # per trial
+    return {"what": f"tune-lag{lag}{suffix}", "trials": n, "runs_per_trial": runs, "end_to_end_s": t1 - t0,
+            "warm_runs_per_s": n * runs / (t1 - t0), "cpu_s_per_run": (client_cpu + workers_cpu) / (n * runs),
             "warm_trials_per_s": n / (t1 - t0), "steady_trials_per_s": steady, "idle_share": idle,
             "task_compute_s_mean": task_s,
             "client_cpu_s_per_trial": client_cpu / n, "workers_cpu_s_per_trial": workers_cpu / n,
@@ -251,16 +284,23 @@ def main() -> None:
     ap.add_argument("--lags", default="2", help="schedules measured, e.g. 1,2: the barrier against the pipeline")
     ap.add_argument("--ab-profile", action="store_true",
                     help="also the tune with Dask's worker profiler on (Dask's default; tvblf's cluster turns it off)")
+    ap.add_argument("--tune-file", type=Path, help="measure this tune file (its conditions, space, durations) instead "
+                    "of the default PPC one; --duration is then ignored; throughput in runs (trials x conditions)")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     lags = [int(x) for x in args.lags.split(",")]
     results = []
     with tempfile.TemporaryDirectory(prefix="tvblf-bench-tune-") as tmp:
         tmp_path = Path(tmp)
-        tune_file = _tune_file(tmp_path, args.duration, args.trials)
+        tune_file = (_given_tune_file(tmp_path, args.tune_file.resolve(), args.trials) if args.tune_file
+                     else _tune_file(tmp_path, args.duration, args.trials))
+        from tvblf_cli.experiments.tune import load_tune_file
+
+        conditions = len(load_tune_file(tune_file).conditions)
         for rep in range(args.repeat):
             profiled = [f"tune-lag{lags[-1]}-profiled"] if args.ab_profile else []
-            order = ["ceiling", *[f"tune-lag{lag}" for lag in lags], *profiled, "inprocess"]
+            # a trial against one run alone needs one condition
+            order = ["ceiling", *[f"tune-lag{lag}" for lag in lags], *profiled, *(["inprocess"] * (conditions == 1))]
             for what in (order if rep % 2 == 0 else order[::-1]):
                 out = tmp_path / f"{what}-r{rep}"
                 if what == "ceiling":
@@ -283,29 +323,30 @@ def main() -> None:
                 r["repeat"] = rep
                 results.append(r)
     ceil = statistics.median(r["steady_runs_per_s"] for r in results if r["what"] == "ceiling")
-    ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
-    print(f"medians: trial / run alone {ratio:.3f} (limit 1.3)")
+    if conditions == 1:
+        ratio = statistics.median(r["trial_vs_run_median"] for r in results if r["what"] == "inprocess")
+        print(f"medians: trial / run alone {ratio:.3f} (limit 1.3)")
     ceilings = {r["repeat"]: r for r in results if r["what"] == "ceiling"}
     for lag in [str(x) for x in lags] + ([f"{lags[-1]}-profiled"] if args.ab_profile else []):
         mine = [r for r in results if r["what"] == f"tune-lag{lag}"]
-        tune = statistics.median(r["warm_trials_per_s"] for r in mine)
+        tune = statistics.median(r["warm_runs_per_s"] for r in mine)
         idle = statistics.median(r["idle_share"] for r in mine)
         cpu = statistics.median(r["client_cpu_s_per_trial"] for r in mine)
-        print(f"  tune --jobs 2, lag {lag}: {tune:.3f} trials/s = {100 * tune / ceil:.1f} % of the 2-process "
+        print(f"  tune --jobs 2, lag {lag}: {tune:.3f} runs/s = {100 * tune / ceil:.1f} % of the 2-process "
               f"ceiling {ceil:.3f} runs/s (ratio of the medians); workers idle {100 * idle:.1f} %; client "
               f"{cpu:.3f} CPU s per trial")
         # the figure to judge (issue 26: >= 90 %): each repeat against the ceiling measured next to it, same load
-        paired = [r["warm_trials_per_s"] / ceilings[r["repeat"]]["steady_runs_per_s"] for r in mine]
+        paired = [r["warm_runs_per_s"] / ceilings[r["repeat"]]["steady_runs_per_s"] for r in mine]
         print(f"  tune --jobs 2, lag {lag}, paired with each repeat's ceiling: median "
               f"{100 * statistics.median(paired):.1f} % (limit 90 %); per repeat "
               + ", ".join(f"{100 * x:.1f} % (load {r['load']:.1f}/{ceilings[r['repeat']]['load']:.1f})"
                           for x, r in zip(paired, mine)))
         # what the CPU the tune spends per trial allows once two cores are all the tune's (a quiet machine):
         # robust to the load, which stretches wall times far more than CPU times
-        bound = [ceilings[r["repeat"]]["cpu_s_per_run"] / r["cpu_s_per_trial"] * (1 - r["idle_share"]) for r in mine]
+        bound = [ceilings[r["repeat"]]["cpu_s_per_run"] / r["cpu_s_per_run"] * (1 - r["idle_share"]) for r in mine]
         print(f"  tune --jobs 2, lag {lag}, CPU-bound forecast (ceiling's CPU per run / the tune's, all its processes, "
               f"per trial, x (1 - idle)): median {100 * statistics.median(bound):.1f} %; per repeat "
-              + ", ".join(f"{100 * x:.1f} % ({r['cpu_s_per_trial']:.3f} vs {ceilings[r['repeat']]['cpu_s_per_run']:.3f} s)"
+              + ", ".join(f"{100 * x:.1f} % ({r['cpu_s_per_run']:.3f} vs {ceilings[r['repeat']]['cpu_s_per_run']:.3f} s)"
                           for x, r in zip(bound, mine)))
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
