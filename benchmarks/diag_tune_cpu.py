@@ -23,7 +23,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from bench_tune import _tasks, _tune_file  # noqa: E402
+from bench_tune import _given_tune_file, _tasks, _tune_file  # noqa: E402
 
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -183,10 +183,12 @@ def main() -> None:
     ap.add_argument("--what", default="tune")
     ap.add_argument("--variants", default="default,noprofile")
     ap.add_argument("--ceiling", action="store_true")
+    ap.add_argument("--tune-file", type=Path, help="this tune file instead of bench_tune's (--duration ignored)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="tvblf-diag-tune-") as tmp:
         tmp_path = Path(tmp)
-        tune_file = _tune_file(tmp_path, args.duration, args.trials)
+        tune_file = (_given_tune_file(tmp_path, args.tune_file.resolve(), args.trials) if args.tune_file
+                     else _tune_file(tmp_path, args.duration, args.trials))
         spec = load_tune_file(tune_file)
         order = [(w, v) for w in args.what.split(",") for v in args.variants.split(",")]
         for rep in range(args.repeat):
