@@ -34,6 +34,11 @@ from tvblf_cli.experiments.tune.trials import TrialPlan, judge, plan_trial
 
 WAKE_S = 0.1
 """The longest the tune's loop sleeps waiting for a run: how soon it sees Ctrl-C or the wall-time deadline."""
+TABLES_EVERY_S = 10.0
+"""During a tune the tables (and best.yaml) are rewritten at a batch boundary at most this often: a write of
+trials.csv/.json and of the best scenario per condition took ~46 ms of the client's CPU with three conditions,
+~6 ms a trial of the tuned study's (CPU the two workers lack on two cores). The end of a tune, Ctrl-C, a timeout
+always write them; after a SIGKILL the resume does."""
 
 
 class TuneProgress:
@@ -153,6 +158,7 @@ class _Pipeline:
         # every 20 ms cost the client ~5 ms of CPU per trial, from the two cores the workers need)
         self.finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self.best: list[int] | None = None  # the best trial(s) when best.yaml was last written
+        self.tables_at = -TABLES_EVERY_S  # when the tables were last written (perf_counter)
         trials = study.get_trials(deepcopy=False)
         self.asked = len(trials)
         # told in trial order: the told trials are a prefix of the numbers
@@ -279,7 +285,7 @@ class _Pipeline:
 
     def _tell_ready(self) -> int:
         """Tell, in trial order, every trial whose runs are done and whose predecessors are told; the tables are
-        rewritten at each batch boundary. Returns how many were told."""
+        rewritten at a batch boundary (at most every TABLES_EVERY_S). Returns how many were told."""
         from tvblf_cli.experiments.tune import output
 
         told: list[int] = []
@@ -295,10 +301,12 @@ class _Pipeline:
             for number in told:  # the best so far as of each trial, in trial order
                 best = output.best_of(summaries[: number + 1], self.spec)
                 self.progress.update(summaries[number], best[0] if best else None)
-            if self.next_tell % self.spec.batch == 0 or self.next_tell >= self.spec.trials:
+            boundary = self.next_tell % self.spec.batch == 0 or self.next_tell >= self.spec.trials
+            if boundary and time.perf_counter() - self.tables_at >= TABLES_EVERY_S:
                 best_now = [r["trial"] for r in output.best_of(summaries, self.spec)]
                 output.write_tables(summaries, self.spec, self.runs_dir.parent, best_yaml=best_now != self.best)
                 self.best = best_now
+                self.tables_at = time.perf_counter()
         return len(told)
 
 
