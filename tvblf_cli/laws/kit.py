@@ -150,7 +150,7 @@ def regressor_products(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarra
                        theta: np.ndarray, s: np.ndarray, tau_out: np.ndarray, grad_out: np.ndarray) -> None:
     """tau_out = Y(q, dq, dqr, ddqr) @ theta and grad_out (P,) = Y^T @ s, without forming Y: what an adaptive law
     of the Slotine-Li family needs (its torque Y a_hat and its adaptation Y^T s), in O(n) (Niemeyer & Slotine 1991;
-    laws/regressor.py products_start, products_torque). theta (P,) gives tau_out (n,); theta (k, P) gives tau_out
+    laws/regressor.py products, products_torque). theta (P,) gives tau_out (n,); theta (k, P) gives tau_out
     (k, n), k parameter vectors at one kinematics (e.g. a_hat and a_hat - theta_true). Equal to the dense
     kit.regressor's products to rounding (~1e-15 of the scale), not bit for bit."""
     import mujoco

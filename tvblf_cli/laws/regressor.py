@@ -120,17 +120,21 @@ def structure_size(n: int) -> int:
     return HEADER + DOF_FIELDS * n + n * n
 
 
-PRODUCT_WORK_PER_DOF = 24
-"""Scratch per dof for :func:`products`: vr, ar, the s-velocity sigma, the subtree's wrench (6 each)."""
-PRODUCT_WORK_PER_LINK = 33
-"""Scratch per link kept by :func:`products` (``keep``) for :func:`products_torque`: v, vr, ar at the body origin (6
-each), the origin's offset d (3), vr's and ar's angular parts in the body frame (3 each), sigma (6)."""
+LANES = 8
+"""Dofs per block of :func:`products`' scratch. A block holds BLOCK_FIELDS fields of LANES dofs, field by field
+(structure of arrays: dof k's field t at _lane(k) + t LANES), so the per-link work vectorises across links."""
+_THETA, _GRAD, _WRENCH = 36, 46, 56
+"""Fields of a lane: vr, ar, sigma at the com frame's origin (0-17, 6 each), the body's v (18-23), the offset d of
+the body origin from the com frame's origin (24-26), the body's axes (27-35), theta's 10 entries (36-45); out: the
+link's 10 entries of Y^T s (46-55) and its wrench (56-61, then the subtree's)."""
+BLOCK_FIELDS = 62
+BLOCK_SIZE = BLOCK_FIELDS * LANES
 
 
 @njit(cache=True)
 def work_size(n: int) -> int:
     """Scratch of :func:`compute` and of the products (one array serves both: they never run at once)."""
-    return max(WORK_PER_DOF * n + WORK_EXTRA, (PRODUCT_WORK_PER_DOF + PRODUCT_WORK_PER_LINK) * n)
+    return max(WORK_PER_DOF * n + WORK_EXTRA, (n + LANES - 1) // LANES * BLOCK_SIZE)
 
 
 def handle_arrays(model: Any, data: Any) -> list[np.ndarray]:
@@ -370,46 +374,16 @@ def _dot6(work, at, s0, s1, s2, s3, s4, s5):  # type: ignore[no-untyped-def]
 # and x^T I y = m x_v.y_v + h.(y_v x x_w + x_v x y_w) + x_w^T Ibar y_w for a spatial inertia (m, h, Ibar) at a
 # point. Both are written once per link, not per (dof, link) pair. docs/canon.md section 1 has the cost.
 #
-# Work layout: per dof k at PRODUCT_WORK_PER_DOF k: vr, ar, sigma, then the wrench of k's subtree (6 each); per link
-# (only for products_start + products_torque, several parameter vectors) the motion vectors products_torque reads.
+# Work layout: blocks of LANES dofs, structure of arrays (LANES, BLOCK_FIELDS above): the per-link work of all
+# links of a block runs as one loop that LLVM vectorises across links (4 per AVX2 instruction), in the scalar code's
+# exact arithmetic.
 
 
 @njit(cache=True, inline="always")
-def _forward(st, cdof, cdofdot, work, dqr, ddqr, sv):  # type: ignore[no-untyped-def]
-    """Per dof k (p its parent): vr_k = vr_p + S_k dqr_k, ar_k = ar_p + S_k ddqr_k + (v x S_k) dqr_k (ar_base =
-    (0, -g)), sigma_k = sigma_p + S_k sv_k."""
-    n = int(st[0])
-    D = PRODUCT_WORK_PER_DOF
-    for k in range(n):
-        par = int(st[HEADER + DOF_FIELDS * k + _PARENT])
-        w = D * k
-        c = 6 * k
-        r = dqr[k]
-        a = ddqr[k]
-        z = sv[k]
-        if par >= 0:
-            wp = D * par
-            for t in range(6):
-                S = cdof[c + t]
-                work[w + t] = work[wp + t] + S * r
-                work[w + 6 + t] = work[wp + 6 + t] + S * a + cdofdot[c + t] * r
-                work[w + 12 + t] = work[wp + 12 + t] + S * z
-        else:
-            for t in range(6):
-                S = cdof[c + t]
-                work[w + t] = S * r
-                work[w + 6 + t] = S * a + cdofdot[c + t] * r
-                work[w + 12 + t] = S * z
-            work[w + 9] -= st[2]
-            work[w + 10] -= st[3]
-            work[w + 11] -= st[4]
-
-
-@njit(cache=True, inline="always")
-def _link_gradient(grad, col, ax, mv):  # type: ignore[no-untyped-def]
-    """grad[col:col + 10] = the link's 10 entries of Y^T s, from its motion vectors ``mv`` (:func:`_link_motion`):
+def _link_gradient(grad, col, ax, mv, step):  # type: ignore[no-untyped-def]
+    """grad[col + step i] (i < 10) = the link's 10 entries of Y^T s, from its motion vectors ``mv`` (:func:`_links`):
     v = (W, U), vr = (R, V), ar = (B, C), sigma = (Z, X) at the body origin (world orientation), and the body's
-    axes ``ax`` (:func:`_axes`). With u = v x sigma: the mass column is X.C - u_v.V, the first moments' a_x . g
+    axes ``ax`` (world components of x, y, z). With u = v x sigma: the mass column is X.C - u_v.V, the first moments' a_x . g
     with g = C x Z + X x B - (V x u_w + u_v x R), the rotational inertia's the body-frame bilinear forms of (Z, B)
     minus (u_w, R). Returns vr's and ar's angular parts in the body frame (the link's wrench needs them too)."""
     a00, a01, a02, a10, a11, a12, a20, a21, a22 = ax
@@ -427,37 +401,37 @@ def _link_gradient(grad, col, ax, mv):  # type: ignore[no-untyped-def]
     g0, g1, g2 = g0 - t0, g1 - t1, g2 - t2
     t0, t1, t2 = _cross(v0, v1, v2, R0, R1, R2)
     g0, g1, g2 = g0 - t0, g1 - t1, g2 - t2
-    grad[col + 1] = a00 * g0 + a01 * g1 + a02 * g2
-    grad[col + 2] = a10 * g0 + a11 * g1 + a12 * g2
-    grad[col + 3] = a20 * g0 + a21 * g1 + a22 * g2
+    grad[col + 1 * step] = a00 * g0 + a01 * g1 + a02 * g2
+    grad[col + 2 * step] = a10 * g0 + a11 * g1 + a12 * g2
+    grad[col + 3 * step] = a20 * g0 + a21 * g1 + a22 * g2
     # body-frame angular parts: sigma (x), ar (y), u (p), vr (r)
     x0, x1, x2 = a00 * Z0 + a01 * Z1 + a02 * Z2, a10 * Z0 + a11 * Z1 + a12 * Z2, a20 * Z0 + a21 * Z1 + a22 * Z2
     y0, y1, y2 = a00 * B0 + a01 * B1 + a02 * B2, a10 * B0 + a11 * B1 + a12 * B2, a20 * B0 + a21 * B1 + a22 * B2
     p0, p1, p2 = a00 * u0 + a01 * u1 + a02 * u2, a10 * u0 + a11 * u1 + a12 * u2, a20 * u0 + a21 * u1 + a22 * u2
     r0, r1, r2 = a00 * R0 + a01 * R1 + a02 * R2, a10 * R0 + a11 * R1 + a12 * R2, a20 * R0 + a21 * R1 + a22 * R2
-    grad[col + 4] = x0 * y0 - p0 * r0
-    grad[col + 5] = x0 * y1 + x1 * y0 - (p0 * r1 + p1 * r0)
-    grad[col + 6] = x1 * y1 - p1 * r1
-    grad[col + 7] = x0 * y2 + x2 * y0 - (p0 * r2 + p2 * r0)
-    grad[col + 8] = x1 * y2 + x2 * y1 - (p1 * r2 + p2 * r1)
-    grad[col + 9] = x2 * y2 - p2 * r2
+    grad[col + 4 * step] = x0 * y0 - p0 * r0
+    grad[col + 5 * step] = x0 * y1 + x1 * y0 - (p0 * r1 + p1 * r0)
+    grad[col + 6 * step] = x1 * y1 - p1 * r1
+    grad[col + 7 * step] = x0 * y2 + x2 * y0 - (p0 * r2 + p2 * r0)
+    grad[col + 8 * step] = x1 * y2 + x2 * y1 - (p1 * r2 + p2 * r1)
+    grad[col + 9 * step] = x2 * y2 - p2 * r2
     return r0, r1, r2, y0, y1, y2
 
 
 @njit(cache=True, inline="always")
-def _link_wrench(work, f, theta, col, ax, mv, ry):  # type: ignore[no-untyped-def]
-    """work[f:f + 6] = f_b = I_b ar + v x* (I_b vr) about the com frame's origin (n + d x f), from the link's motion
-    vectors ``mv`` (:func:`_link_motion`) and ``ry`` = (R^T vr_w, R^T ar_w) (:func:`_link_gradient`), I_b the
-    spatial inertia that theta[col:col + 10] makes at the body origin in world orientation: m, h = R h_b and
+def _link_wrench(work, f, step, theta, col, ax, mv, ry):  # type: ignore[no-untyped-def]
+    """work[f + step i] (i < 6) = f_b = I_b ar + v x* (I_b vr) about the com frame's origin (n + d x f), from the link's motion
+    vectors ``mv`` (:func:`_links`) and ``ry`` = (R^T vr_w, R^T ar_w) (:func:`_link_gradient`), I_b the
+    spatial inertia that theta[col + step i] (i < 10) makes at the body origin in world orientation: m, h = R h_b and
     Ibar = R Ibar_b R^T, applied as R (Ibar_b (R^T x))."""
     a00, a01, a02, a10, a11, a12, a20, a21, a22 = ax
     (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, d0, d1, d2,
      _Z0, _Z1, _Z2, _X0, _X1, _X2) = mv
     r0, r1, r2, y0, y1, y2 = ry
     mass = theta[col]
-    hx, hy, hz = theta[col + 1], theta[col + 2], theta[col + 3]
-    ixx, ixy, iyy, ixz, iyz, izz = (theta[col + 4], theta[col + 5], theta[col + 6], theta[col + 7],
-                                    theta[col + 8], theta[col + 9])
+    hx, hy, hz = theta[col + step], theta[col + 2 * step], theta[col + 3 * step]
+    ixx, ixy, iyy, ixz, iyz, izz = (theta[col + 4 * step], theta[col + 5 * step], theta[col + 6 * step],
+                                    theta[col + 7 * step], theta[col + 8 * step], theta[col + 9 * step])
     h0, h1, h2 = hx * a00 + hy * a10 + hz * a20, hx * a01 + hy * a11 + hz * a21, hx * a02 + hy * a12 + hz * a22
     i0, i1, i2 = ixx * r0 + ixy * r1 + ixz * r2, ixy * r0 + iyy * r1 + iyz * r2, ixz * r0 + iyz * r1 + izz * r2
     j0, j1, j2 = ixx * y0 + ixy * y1 + ixz * y2, ixy * y0 + iyy * y1 + iyz * y2, ixz * y0 + iyz * y1 + izz * y2
@@ -482,62 +456,8 @@ def _link_wrench(work, f, theta, col, ax, mv, ry):  # type: ignore[no-untyped-de
     t0, t1, t2 = _cross(U0, U1, U2, mf0, mf1, mf2)
     n0, n1, n2 = n0 + t0, n1 + t1, n2 + t2
     t0, t1, t2 = _cross(d0, d1, d2, f0, f1, f2)  # about the com frame's origin
-    work[f], work[f + 1], work[f + 2] = n0 + t0, n1 + t1, n2 + t2
-    work[f + 3], work[f + 4], work[f + 5] = f0, f1, f2
-
-
-@njit(cache=True, inline="always")
-def _backward(st, cdof, work, theta, dqr, ddqr, tau):  # type: ignore[no-untyped-def]
-    """tau_k = S_k . (the wrench of dof k's subtree) + armature_k ddqr_k + damping_k dqr_k; children have larger
-    indices than their parent (MuJoCo's dof order), so one reverse sweep sums the subtrees."""
-    n = int(st[0])
-    base = N_LINK * int(st[1])
-    D = PRODUCT_WORK_PER_DOF
-    for k in range(n - 1, -1, -1):
-        f = D * k + 18
-        c = 6 * k
-        tau[k] = (cdof[c] * work[f] + cdof[c + 1] * work[f + 1] + cdof[c + 2] * work[f + 2] + cdof[c + 3] * work[f + 3]
-                  + cdof[c + 4] * work[f + 4] + cdof[c + 5] * work[f + 5]
-                  + theta[base + k] * ddqr[k] + theta[base + n + k] * dqr[k])
-        par = int(st[HEADER + DOF_FIELDS * k + _PARENT])
-        if par >= 0:
-            fp = D * par + 18
-            for t in range(6):
-                work[fp + t] += work[f + t]
-
-
-@njit(cache=True, inline="always")
-def _link_motion(st, k, xpos, scom, cvel, work):  # type: ignore[no-untyped-def]
-    """Body b's (dof k is its last) v = (W, U), vr = (R, V), ar = (B, C), the offset d, sigma = (Z, X) (27
-    values, in this order), moved from the com frame's origin to the body origin (the linear parts change by
-    omega x d, d = origin - com frame's origin)."""
-    o = HEADER + DOF_FIELDS * k
-    b = int(st[o + _BODY])
-    rt = int(st[o + _ROOT])
-    w = PRODUCT_WORK_PER_DOF * k
-    d0, d1, d2 = xpos[3 * b] - scom[3 * rt], xpos[3 * b + 1] - scom[3 * rt + 1], xpos[3 * b + 2] - scom[3 * rt + 2]
-    W0, W1, W2 = cvel[6 * b], cvel[6 * b + 1], cvel[6 * b + 2]
-    R0, R1, R2 = work[w], work[w + 1], work[w + 2]
-    B0, B1, B2 = work[w + 6], work[w + 7], work[w + 8]
-    Z0, Z1, Z2 = work[w + 12], work[w + 13], work[w + 14]
-    t0, t1, t2 = _cross(W0, W1, W2, d0, d1, d2)
-    U0, U1, U2 = cvel[6 * b + 3] + t0, cvel[6 * b + 4] + t1, cvel[6 * b + 5] + t2
-    t0, t1, t2 = _cross(R0, R1, R2, d0, d1, d2)
-    V0, V1, V2 = work[w + 3] + t0, work[w + 4] + t1, work[w + 5] + t2
-    t0, t1, t2 = _cross(B0, B1, B2, d0, d1, d2)
-    C0, C1, C2 = work[w + 9] + t0, work[w + 10] + t1, work[w + 11] + t2
-    t0, t1, t2 = _cross(Z0, Z1, Z2, d0, d1, d2)
-    X0, X1, X2 = work[w + 15] + t0, work[w + 16] + t1, work[w + 17] + t2
-    return (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, d0, d1, d2,
-            Z0, Z1, Z2, X0, X1, X2)
-
-
-@njit(cache=True, inline="always")
-def _axes(xmat, b):  # type: ignore[no-untyped-def]
-    """Body b's axes x, y, z in world components (the columns of xmat)."""
-    m = 9 * b
-    return (xmat[m], xmat[m + 3], xmat[m + 6], xmat[m + 1], xmat[m + 4], xmat[m + 7],
-            xmat[m + 2], xmat[m + 5], xmat[m + 8])
+    work[f], work[f + step], work[f + 2 * step] = n0 + t0, n1 + t1, n2 + t2
+    work[f + 3 * step], work[f + 4 * step], work[f + 5 * step] = f0, f1, f2
 
 
 @njit(cache=True, inline="always")
@@ -551,58 +471,162 @@ def _joint_gradient(st, dqr, ddqr, sv, grad):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
+def _links(blk, cnt):  # type: ignore[no-untyped-def]
+    """Lanes 0..cnt-1 of one block: each lane's motion vectors moved from the com frame's origin to the body origin
+    (the linear parts change by omega x d), then :func:`_link_gradient` and :func:`_link_wrench` (fields 46-61).
+    Why a block: the links are independent, and with every index a constant offset from the lane (one array, no
+    index that could be negative) LLVM's loop vectoriser runs 4 lanes per AVX2 instruction; the arithmetic is the
+    scalar code's operation for operation (no contraction), so the results are the same bits."""
+    L = LANES
+    for j in range(cnt):
+        d0, d1, d2 = blk[24 * L + j], blk[25 * L + j], blk[26 * L + j]
+        W0, W1, W2 = blk[18 * L + j], blk[19 * L + j], blk[20 * L + j]
+        R0, R1, R2 = blk[j], blk[L + j], blk[2 * L + j]
+        B0, B1, B2 = blk[6 * L + j], blk[7 * L + j], blk[8 * L + j]
+        Z0, Z1, Z2 = blk[12 * L + j], blk[13 * L + j], blk[14 * L + j]
+        t0, t1, t2 = _cross(W0, W1, W2, d0, d1, d2)
+        U0, U1, U2 = blk[21 * L + j] + t0, blk[22 * L + j] + t1, blk[23 * L + j] + t2
+        t0, t1, t2 = _cross(R0, R1, R2, d0, d1, d2)
+        V0, V1, V2 = blk[3 * L + j] + t0, blk[4 * L + j] + t1, blk[5 * L + j] + t2
+        t0, t1, t2 = _cross(B0, B1, B2, d0, d1, d2)
+        C0, C1, C2 = blk[9 * L + j] + t0, blk[10 * L + j] + t1, blk[11 * L + j] + t2
+        t0, t1, t2 = _cross(Z0, Z1, Z2, d0, d1, d2)
+        X0, X1, X2 = blk[15 * L + j] + t0, blk[16 * L + j] + t1, blk[17 * L + j] + t2
+        mv = (W0, W1, W2, U0, U1, U2, R0, R1, R2, V0, V1, V2, B0, B1, B2, C0, C1, C2, d0, d1, d2,
+              Z0, Z1, Z2, X0, X1, X2)
+        ax = (blk[27 * L + j], blk[28 * L + j], blk[29 * L + j], blk[30 * L + j], blk[31 * L + j],
+              blk[32 * L + j], blk[33 * L + j], blk[34 * L + j], blk[35 * L + j])
+        ry = _link_gradient(blk, _GRAD * L + j, ax, mv, L)
+        _link_wrench(blk, _WRENCH * L + j, L, blk, _THETA * L + j, ax, mv, ry)
+
+
+@njit(cache=True, inline="always")
+def _theta_in(st, work, theta):  # type: ignore[no-untyped-def]
+    """theta's 10 entries per link into its dof's lane (the other lanes keep 0: their wrench is exactly zero)."""
+    n = int(st[0])
+    for k in range(n):
+        lk = int(st[HEADER + DOF_FIELDS * k + _LINK])
+        if lk >= 0:
+            at = _lane(k) + _THETA * LANES
+            for t in range(N_LINK):
+                work[at + t * LANES] = theta[N_LINK * lk + t]
+
+
+@njit(cache=True, inline="always")
+def _lane(k):  # type: ignore[no-untyped-def]
+    """Where dof k's lane starts in ``work`` (its fields are LANES apart)."""
+    return (k // LANES) * BLOCK_SIZE + k % LANES
+
+
+@njit(cache=True, inline="always")
+def _all_links(st, work):  # type: ignore[no-untyped-def]
+    """:func:`_links` on every block, the padding lanes of the last (up to whole vectors of 4) zeroed."""
+    n = int(st[0])
+    for b in range((n + LANES - 1) // LANES):
+        lanes = min(LANES, n - b * LANES)
+        cnt = (lanes + 3) // 4 * 4
+        blk = work[b * BLOCK_SIZE: (b + 1) * BLOCK_SIZE]
+        for j in range(lanes, cnt):
+            for t in range(_THETA + N_LINK):
+                blk[t * LANES + j] = 0.0
+        _links(blk, cnt)
+
+
+@njit(cache=True, inline="always")
+def _backward(st, cdof, work, theta, dqr, ddqr, tau):  # type: ignore[no-untyped-def]
+    """tau_k = S_k . (the wrench of dof k's subtree) + armature_k ddqr_k + damping_k dqr_k; children have larger
+    indices than their parent (MuJoCo's dof order), so one reverse sweep sums the subtrees (into the lanes'
+    wrench fields)."""
+    n = int(st[0])
+    base = N_LINK * int(st[1])
+    L = LANES
+    for k in range(n - 1, -1, -1):
+        f = _lane(k) + _WRENCH * L
+        c = 6 * k
+        tau[k] = (cdof[c] * work[f] + cdof[c + 1] * work[f + L] + cdof[c + 2] * work[f + 2 * L]
+                  + cdof[c + 3] * work[f + 3 * L] + cdof[c + 4] * work[f + 4 * L] + cdof[c + 5] * work[f + 5 * L]
+                  + theta[base + k] * ddqr[k] + theta[base + n + k] * dqr[k])
+        par = int(st[HEADER + DOF_FIELDS * k + _PARENT])
+        if par >= 0:
+            fp = _lane(par) + _WRENCH * L
+            for t in range(6):
+                work[fp + t * L] += work[f + t * L]
+
+
+@njit(cache=True, inline="always")
 def products(st, xpos, xmat, scom, cdof, cdofdot, cvel, work, dqr, ddqr, theta, sv, tau,  # type: ignore[no-untyped-def]
              grad, keep):
     """tau (n,) = Y(q, dq, dqr, ddqr) theta and grad (P,) = Y^T sv in one pass, without Y, from mjData's arrays
     after mj_kinematics, mj_comPos and mj_comVel at (q, dq) (DATA_FIELDS, flat, as :func:`compute`). ``work`` has
-    work_size(n) entries; with ``keep`` each link's motion vectors stay in it for :func:`products_torque` (more
-    parameter vectors at the same state). No allocation. Equal to the dense products to rounding, not bit for
-    bit."""
+    work_size(n) entries and keeps the lanes' motion vectors for :func:`products_torque` (more parameter vectors at
+    the same state; ``keep`` is accepted for that caller's sake and changes nothing). No allocation. Equal to the
+    dense products to rounding, not bit for bit.
+
+    Forward pass per dof (p its parent): vr_k = vr_p + S_k dqr_k, ar_k = ar_p + S_k ddqr_k + (v x S_k) dqr_k
+    (ar_base = (0, -g)), sigma_k = sigma_p + S_k sv_k, written straight into dof k's lane, with the body's v, d,
+    axes and theta's entries when dof k is its body's last; then :func:`_all_links`, Y^T s out of the lanes, and
+    the backward pass."""
     n = int(st[0])
-    _forward(st, cdof, cdofdot, work, dqr, ddqr, sv)
+    L = LANES
     for k in range(n):
         o = HEADER + DOF_FIELDS * k
-        lk = int(st[o + _LINK])
-        f = PRODUCT_WORK_PER_DOF * k + 18
-        if lk < 0:
+        par = int(st[o + _PARENT])
+        j = _lane(k)
+        c = 6 * k
+        r = dqr[k]
+        a = ddqr[k]
+        z = sv[k]
+        if par >= 0:
+            p = _lane(par)
             for t in range(6):
-                work[f + t] = 0.0
-            continue
-        mv = _link_motion(st, k, xpos, scom, cvel, work)
-        ax = _axes(xmat, int(st[o + _BODY]))
-        ry = _link_gradient(grad, N_LINK * lk, ax, mv)
-        _link_wrench(work, f, theta, N_LINK * lk, ax, mv, ry)
-        if keep:
-            lw = PRODUCT_WORK_PER_DOF * n + PRODUCT_WORK_PER_LINK * lk
-            (work[lw], work[lw + 1], work[lw + 2], work[lw + 3], work[lw + 4], work[lw + 5], work[lw + 6],
-             work[lw + 7], work[lw + 8], work[lw + 9], work[lw + 10], work[lw + 11], work[lw + 12], work[lw + 13],
-             work[lw + 14], work[lw + 15], work[lw + 16], work[lw + 17], work[lw + 18], work[lw + 19],
-             work[lw + 20], _z0, _z1, _z2, _x0, _x1, _x2) = mv
-            work[lw + 27], work[lw + 28], work[lw + 29], work[lw + 30], work[lw + 31], work[lw + 32] = ry
+                S = cdof[c + t]
+                work[j + t * L] = work[p + t * L] + S * r
+                work[j + (6 + t) * L] = work[p + (6 + t) * L] + S * a + cdofdot[c + t] * r
+                work[j + (12 + t) * L] = work[p + (12 + t) * L] + S * z
+        else:
+            for t in range(6):
+                S = cdof[c + t]
+                work[j + t * L] = S * r
+                work[j + (6 + t) * L] = S * a + cdofdot[c + t] * r
+                work[j + (12 + t) * L] = S * z
+            work[j + 9 * L] -= st[2]
+            work[j + 10 * L] -= st[3]
+            work[j + 11 * L] -= st[4]
+        lk = int(st[o + _LINK])
+        if lk >= 0:
+            b = int(st[o + _BODY])
+            rt = int(st[o + _ROOT])
+            for t in range(6):
+                work[j + (18 + t) * L] = cvel[6 * b + t]
+            for t in range(3):
+                work[j + (24 + t) * L] = xpos[3 * b + t] - scom[3 * rt + t]
+            m = 9 * b
+            for e in range(3):
+                for cc in range(3):
+                    work[j + (27 + 3 * e + cc) * L] = xmat[m + e + 3 * cc]  # body axis e, world component cc
+            for t in range(N_LINK):
+                work[j + (_THETA + t) * L] = theta[N_LINK * lk + t]
+        else:  # a body's earlier dofs carry no link: zero inputs make its wrench exactly zero
+            for t in range(18, _THETA + N_LINK):
+                work[j + t * L] = 0.0
+    _all_links(st, work)
+    for k in range(n):
+        lk = int(st[HEADER + DOF_FIELDS * k + _LINK])
+        if lk >= 0:
+            g = _lane(k) + _GRAD * L
+            for t in range(N_LINK):
+                grad[N_LINK * lk + t] = work[g + t * L]
     _backward(st, cdof, work, theta, dqr, ddqr, tau)
     _joint_gradient(st, dqr, ddqr, sv, grad)
 
 
 @njit(cache=True)
 def products_torque(st, xmat, cdof, work, dqr, ddqr, theta, tau):  # type: ignore[no-untyped-def]
-    """tau (n,) = Y(q, dq, dqr, ddqr) theta after :func:`products` with ``keep`` at the same state (its motion
-    vectors in ``work``): bit for bit :func:`products`' tau for the same theta."""
-    n = int(st[0])
-    for k in range(n):
-        o = HEADER + DOF_FIELDS * k
-        lk = int(st[o + _LINK])
-        f = PRODUCT_WORK_PER_DOF * k + 18
-        if lk < 0:
-            for t in range(6):
-                work[f + t] = 0.0
-            continue
-        lw = PRODUCT_WORK_PER_DOF * n + PRODUCT_WORK_PER_LINK * lk
-        w = work
-        mv = (w[lw], w[lw + 1], w[lw + 2], w[lw + 3], w[lw + 4], w[lw + 5], w[lw + 6], w[lw + 7], w[lw + 8],
-              w[lw + 9], w[lw + 10], w[lw + 11], w[lw + 12], w[lw + 13], w[lw + 14], w[lw + 15], w[lw + 16],
-              w[lw + 17], w[lw + 18], w[lw + 19], w[lw + 20], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        ry = (w[lw + 27], w[lw + 28], w[lw + 29], w[lw + 30], w[lw + 31], w[lw + 32])
-        _link_wrench(work, f, theta, N_LINK * lk, _axes(xmat, int(st[o + _BODY])), mv, ry)
+    """tau (n,) = Y(q, dq, dqr, ddqr) theta after :func:`products` at the same state (its lanes in ``work``): the
+    same per-lane arithmetic with this theta, so bit for bit :func:`products`' tau for the same theta (xmat is
+    unused: the lanes hold the axes)."""
+    _theta_in(st, work, theta)
+    _all_links(st, work)
     _backward(st, cdof, work, theta, dqr, ddqr, tau)
 
 
