@@ -325,6 +325,33 @@ def test_a_trial_is_recorded_in_one_journal_append_and_old_per_field_records_rea
     assert [[v <= 0 for v in constraint_values(t)] for t in trials] == [[s["feasible"]] for s in reference.summaries]
 
 
+def test_summaries_memoised_over_told_trials_equal_fresh_ones_and_a_running_trial_is_not_kept(tmp_path, reference):
+    """The pipeline keeps the summaries of told trials between calls (they never change once told); a trial still
+    running is rebuilt every call, so its record follows the trial when it is told."""
+    import shutil
+
+    import optuna
+    from optuna.trial import TrialState
+
+    from tvblf_cli.experiments.tune import output
+    from tvblf_cli.experiments.tune.study import STUDY_FILE, quiet_optuna
+
+    shutil.copy(reference.out_dir / STUDY_FILE, tmp_path / STUDY_FILE)
+    spec = tu.load_tune_file(_file(tmp_path, trials=6))
+    with quiet_optuna():
+        storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(tmp_path / STUDY_FILE)))
+        study = optuna.load_study(study_name="tvblf-tune", storage=storage)
+        memo: dict = {}
+        assert output.summaries(study, spec, memo) == reference.summaries == output.summaries(study, spec, memo)
+        assert sorted(memo) == list(range(6))
+        extra = study.ask()
+        running = output.summaries(study, spec, memo)
+        assert running[-1]["state"] == "running" and extra.number not in memo
+        study.tell(extra.number, state=TrialState.FAIL)
+        assert output.summaries(study, spec, memo)[-1]["state"] == output.summaries(study, spec)[-1]["state"] == "failed"
+        assert output.summaries(study, spec, memo) == output.summaries(study, spec)
+
+
 def test_the_wall_time_budget_stops_at_a_batch_boundary_and_a_rerun_resumes(tmp_path, reference, cluster,
                                                                             monkeypatch):
     """`timeout: 600`, and the tune's clock jumps past it once trial 0 is told: no trial is asked after that, the

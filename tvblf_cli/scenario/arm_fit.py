@@ -11,6 +11,7 @@ A disturbance's ``body`` must name a body of the arm.
 from __future__ import annotations
 
 import difflib
+import functools
 from pathlib import Path
 from typing import Any, Iterator, get_args
 
@@ -33,13 +34,21 @@ def _is_joint_vector(annotation: Any, metadata: list[Any]) -> bool:
     return any(_is_joint_vector(a, []) for a in get_args(annotation))
 
 
+@functools.lru_cache(maxsize=1024)
+def _field_kinds(cls: type[BaseModel]) -> tuple[tuple[str, bool], ...]:
+    """(name, is a per-joint field) of a model class's fields: a property of the class, so worked out once per class
+    (a tune plans every trial's scenario: walking the annotations each time was ~15 % of planning a run)."""
+    return tuple((name, _is_joint_vector(info.annotation, list(info.metadata)))
+                 for name, info in cls.model_fields.items())
+
+
 def joint_vectors(model: BaseModel, loc: tuple[Any, ...] = ()) -> Iterator[tuple[tuple[Any, ...], Any, bool]]:
     """(location, value, set in the scenario) of every per-joint field of ``model``, in nested models and lists."""
     fields_set = model.model_fields_set
-    for name, info in type(model).model_fields.items():
+    for name, per_joint in _field_kinds(type(model)):
         value = getattr(model, name)
         here = (*loc, name)
-        if _is_joint_vector(info.annotation, list(info.metadata)):
+        if per_joint:
             if value is not None:
                 yield here, value, name in fields_set
         elif isinstance(value, BaseModel):

@@ -25,10 +25,15 @@ def _state_name(state: Any) -> str:
             "WAITING": "waiting"}.get(state.name, state.name.lower())
 
 
-def summaries(study: Any, spec: TuneSpec) -> list[dict[str, Any]]:
-    """One JSON-ready record per trial of the study, in trial order."""
+def summaries(study: Any, spec: TuneSpec, told: dict[int, dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+    """One JSON-ready record per trial of the study, in trial order. ``told`` memoises the records of finished
+    trials (never changed once told) over a tune's calls: rebuilt each time, they cost the client O(trials) per
+    told trial (~1.3 ms a trial at 96 trials, growing with the budget)."""
     out = []
     for t in study.get_trials(deepcopy=False):
+        if told is not None and t.number in told:
+            out.append(told[t.number])
+            continue
         ua = trial_record(t)
         state = _state_name(t.state)
         values = list(t.values) if t.values is not None else None
@@ -42,6 +47,8 @@ def summaries(study: Any, spec: TuneSpec) -> list[dict[str, Any]]:
             "statuses": ua.get("statuses", {}), "reason": ua.get("reason", ""), "runs": ua.get("runs", []),
             "reused": ua.get("reused", False), "wall_time_s": ua.get("wall_time_s"),
         })
+        if told is not None and t.state.is_finished():
+            told[t.number] = out[-1]
     return out
 
 

@@ -159,6 +159,7 @@ class _Pipeline:
         self.finished: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self.best: list[int] | None = None  # the best trial(s) when best.yaml was last written
         self.tables_at = -TABLES_EVERY_S  # when the tables were last written (perf_counter)
+        self.told_summaries: dict[int, dict[str, Any]] = {}  # output.summaries' records of told trials
         trials = study.get_trials(deepcopy=False)
         self.asked = len(trials)
         # told in trial order: the told trials are a prefix of the numbers
@@ -297,7 +298,7 @@ class _Pipeline:
             if self.next_tell % self.spec.batch == 0:
                 break  # the schedule asks the next batch before anything more is told
         if told:
-            summaries = output.summaries(self.study, self.spec)
+            summaries = output.summaries(self.study, self.spec, self.told_summaries)
             for number in told:  # the best so far as of each trial, in trial order
                 best = output.best_of(summaries[: number + 1], self.spec)
                 self.progress.update(summaries[number], best[0] if best else None)
