@@ -82,14 +82,25 @@ def flange_metrics(path: Path, after: float) -> dict[str, list[float]]:
     """The flange metrics (metrics.TASK_METRICS, one value each) from the log's task/ group: written after the
     loop, so not among the rows a sweep run keeps while it streams; read back from the file (two or three (T,)
     datasets). NaN for a log without the group (written before it existed)."""
+    import h5py
+
     from tvblf_cli.analysis.metrics import TASK_DATASETS, TASK_METRICS, task_metrics
+    from tvblf_cli.logs.reader import RunLog
 
-    from tvblf_cli.logs import read_log
-
+    # Only these datasets, straight from h5py: read_log's checks of the whole file (every attribute, dataset and
+    # unit: ~30 ms on a 30 s log) are a tenth of a short run, and this log was written by this very process.
+    # Stored float32 values are widened as read_log widens them.
+    data: dict[str, np.ndarray] = {}
     try:
-        log = read_log(path, datasets=("time",), warn=False, optional=(*TASK_DATASETS, "task/margin"))
-    except TvblfError:  # (the log was just read for the other metrics: its lock, if any, is gone)
+        with h5py.File(path, "r", locking=False) as fh:
+            for name in ("time", *TASK_DATASETS, "task/margin"):
+                if name in fh:
+                    data[name] = np.asarray(fh[name][()], dtype=np.float64)
+    except (OSError, KeyError, ValueError, TypeError):
         return {name: [math.nan] for name in TASK_METRICS}
+    if "time" not in data:
+        return {name: [math.nan] for name in TASK_METRICS}
+    log = RunLog(path=Path(path), attrs={}, data=data)
     return {name: [float(v)] for name, v in task_metrics(log, after=after).items()}
 
 
