@@ -127,10 +127,9 @@ def mass_matrix(model: Any, q: np.ndarray, out: np.ndarray) -> None:
         mujoco.mj_fullM(model.model, out, d.qM)
 
 
-def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: np.ndarray,
-              out: np.ndarray) -> None:
-    """out (n, P) = Y(q, dq, dqr, ddqr), linear in the physical parameters: Y @ parameters(model) = M(q) ddqr +
-    C(q, dq) dqr + G(q) (+ armature ddqr + damping dqr), with dM/dt - 2C skew-symmetric (laws/regressor.py)."""
+def _regressor_kinematics(model: Any, q: np.ndarray, dq: np.ndarray) -> tuple[Any, tuple[np.ndarray, ...]]:
+    """The shared state both regressor forms read (mj_kinematics, mj_comPos, mj_comVel at (q, dq), as mj_rne's
+    callers run them), and the model's cached (structure, scratch): (cache, reg.DATA_FIELDS as flat arrays)."""
     import mujoco
 
     cache = getattr(model, "_regressor", None)
@@ -142,7 +141,14 @@ def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: 
     mujoco.mj_kinematics(model.model, d)
     mujoco.mj_comPos(model.model, d)
     mujoco.mj_comVel(model.model, d)
-    xpos, xmat, scom, cdof, cdof_dot, cvel = (getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
+    return cache, tuple(getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
+
+
+def regressor(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarray, ddqr: np.ndarray,
+              out: np.ndarray) -> None:
+    """out (n, P) = Y(q, dq, dqr, ddqr), linear in the physical parameters: Y @ parameters(model) = M(q) ddqr +
+    C(q, dq) dqr + G(q) (+ armature ddqr + damping dqr), with dM/dt - 2C skew-symmetric (laws/regressor.py)."""
+    cache, (xpos, xmat, scom, cdof, cdof_dot, cvel) = _regressor_kinematics(model, q, dq)
     reg.compute(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, out)
 
 
@@ -153,18 +159,7 @@ def regressor_products(model: Any, q: np.ndarray, dq: np.ndarray, dqr: np.ndarra
     laws/regressor.py products, products_torque). theta (P,) gives tau_out (n,); theta (k, P) gives tau_out
     (k, n), k parameter vectors at one kinematics (e.g. a_hat and a_hat - theta_true). Equal to the dense
     kit.regressor's products to rounding (~1e-15 of the scale), not bit for bit."""
-    import mujoco
-
-    cache = getattr(model, "_regressor", None)
-    if cache is None:
-        cache = model._regressor = (reg.structure(model.model), np.zeros(reg.work_size(model.n)))
-    d = model.data
-    d.qpos[:] = q
-    d.qvel[:] = dq
-    mujoco.mj_kinematics(model.model, d)
-    mujoco.mj_comPos(model.model, d)
-    mujoco.mj_comVel(model.model, d)
-    xpos, xmat, scom, cdof, cdof_dot, cvel = (getattr(d, f).reshape(-1) for f in reg.DATA_FIELDS)
+    cache, (xpos, xmat, scom, cdof, cdof_dot, cvel) = _regressor_kinematics(model, q, dq)
     if theta.ndim == 1:
         reg.products(cache[0], xpos, xmat, scom, cdof, cdof_dot, cvel, cache[1], dqr, ddqr, theta, s, tau_out,
                      grad_out, False)
